@@ -1,0 +1,160 @@
+//! [`Bus`]: a process's way onto the graph. Backends start on the first topic that needs them.
+
+use crate::config::{Backend, BusConfig, QueuePolicy, TopicConfig};
+use crate::error::{BackendStartError, PublisherCreateError, SubscriberCreateError};
+use crate::iceoryx_link::{self, IoxNode, IoxPublisher, IoxSubscriber};
+use crate::inbox::Inbox;
+use crate::publisher::{PubLink, Publisher, RawPublisher};
+use crate::subscriber::{RawSubscriber, SubLink, Subscriber};
+use crate::zenoh_link::{self, Session};
+use graspflow_schemas::Message;
+use std::sync::{Arc, Mutex, PoisonError};
+
+/// The publishers and subscribers of one process, over zenoh and iceoryx2.
+pub struct Bus {
+    node_name: String,
+    config: BusConfig,
+    zenoh: Mutex<Option<Session>>,
+    iceoryx2: Mutex<Option<Arc<IoxNode>>>,
+}
+
+impl std::fmt::Debug for Bus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Bus")
+            .field("node_name", &self.node_name)
+            .field("config", &self.config)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Bus {
+    /// `node_name` names this process on iceoryx2 (letters, digits, `_` and `-`).
+    pub fn new(node_name: impl Into<String>, config: BusConfig) -> Self {
+        Self {
+            node_name: node_name.into(),
+            config,
+            zenoh: Mutex::new(None),
+            iceoryx2: Mutex::new(None),
+        }
+    }
+
+    pub fn config(&self) -> &BusConfig {
+        &self.config
+    }
+
+    fn zenoh(&self) -> Result<Session, BackendStartError> {
+        let mut slot = self.zenoh.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(session) = slot.as_ref() {
+            return Ok(session.clone());
+        }
+        let session = zenoh_link::open(&self.config.zenoh)?;
+        *slot = Some(session.clone());
+        Ok(session)
+    }
+
+    fn iceoryx2(&self) -> Result<Arc<IoxNode>, BackendStartError> {
+        let mut slot = self.iceoryx2.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(node) = slot.as_ref() {
+            return Ok(Arc::clone(node));
+        }
+        let node = Arc::new(iceoryx_link::open_node(&self.node_name)?);
+        *slot = Some(Arc::clone(&node));
+        Ok(node)
+    }
+
+    pub fn publisher<T: Message>(
+        &self,
+        topic: &TopicConfig,
+    ) -> Result<Publisher<T>, PublisherCreateError> {
+        self.raw_publisher(topic, T::type_hash())
+            .map(Publisher::new)
+    }
+
+    /// A publisher of payloads already encoded as the type whose hash is `type_hash`.
+    pub fn raw_publisher(
+        &self,
+        topic: &TopicConfig,
+        type_hash: u64,
+    ) -> Result<RawPublisher, PublisherCreateError> {
+        let address = topic.address(&self.config.prefix);
+        let start = |source| PublisherCreateError::Start {
+            topic: topic.name.clone(),
+            backend: topic.backend,
+            source,
+        };
+        let port = |reason| PublisherCreateError::Port {
+            topic: topic.name.clone(),
+            backend: topic.backend,
+            reason,
+        };
+        let link = match topic.backend {
+            Backend::Zenoh => PubLink::Zenoh(
+                zenoh_link::publisher(&self.zenoh().map_err(start)?, &address).map_err(port)?,
+            ),
+            Backend::Iceoryx2 => {
+                let node = self.iceoryx2().map_err(start)?;
+                PubLink::Iceoryx2(
+                    IoxPublisher::create(&node, &address, &self.config.iceoryx2).map_err(port)?,
+                )
+            }
+        };
+        Ok(RawPublisher::new(topic.clone(), type_hash, link))
+    }
+
+    pub fn subscriber<T: Message>(
+        &self,
+        topic: &TopicConfig,
+        policy: QueuePolicy,
+    ) -> Result<Subscriber<T>, SubscriberCreateError> {
+        self.raw_subscriber(topic, policy).map(Subscriber::new)
+    }
+
+    /// A subscriber that hands out samples with their wire headers, whatever their type.
+    pub fn raw_subscriber(
+        &self,
+        topic: &TopicConfig,
+        policy: QueuePolicy,
+    ) -> Result<RawSubscriber, SubscriberCreateError> {
+        let address = topic.address(&self.config.prefix);
+        let start = |source| SubscriberCreateError::Start {
+            topic: topic.name.clone(),
+            backend: topic.backend,
+            source,
+        };
+        let port = |reason| SubscriberCreateError::Port {
+            topic: topic.name.clone(),
+            backend: topic.backend,
+            reason,
+        };
+        let link = match topic.backend {
+            Backend::Zenoh => {
+                let session = self.zenoh().map_err(start)?;
+                let inbox = Arc::new(Inbox::new(policy.depth()));
+                let subscriber = zenoh_link::subscriber(
+                    &session,
+                    &address,
+                    Arc::clone(&inbox),
+                    topic.max_payload_bytes,
+                )
+                .map_err(port)?;
+                SubLink::Zenoh {
+                    inbox,
+                    _subscriber: subscriber,
+                }
+            }
+            Backend::Iceoryx2 => {
+                let node = self.iceoryx2().map_err(start)?;
+                let depth = match policy {
+                    // A little slack, so the newest sample survives until the subscriber drains.
+                    QueuePolicy::KeepLatest => 2,
+                    QueuePolicy::Queue(depth) => depth,
+                };
+                SubLink::Iceoryx2(
+                    IoxSubscriber::create(&node, &address, &self.config.iceoryx2, depth)
+                        .map_err(port)?,
+                )
+            }
+        };
+        Ok(RawSubscriber::new(topic.clone(), policy, link))
+    }
+}

@@ -1,0 +1,179 @@
+//! How a process reaches the bus: backends, zenoh endpoints, iceoryx2 capacities, topic options.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which transport carries a topic.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// Works on one host and across hosts.
+    #[default]
+    Zenoh,
+    /// Same-host shared memory, for large messages such as camera frames.
+    Iceoryx2,
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Zenoh => "zenoh",
+            Self::Iceoryx2 => "iceoryx2",
+        })
+    }
+}
+
+/// Settings shared by every topic of one process.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BusConfig {
+    /// Namespace of every zenoh key and iceoryx2 service name, so that graphs can share a host.
+    pub prefix: String,
+    pub zenoh: ZenohConfig,
+    pub iceoryx2: Iceoryx2Config,
+}
+
+impl Default for BusConfig {
+    fn default() -> Self {
+        Self {
+            prefix: "graspflow".into(),
+            zenoh: ZenohConfig::default(),
+            iceoryx2: Iceoryx2Config::default(),
+        }
+    }
+}
+
+/// The zenoh session: mode, where to listen and connect, and discovery.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ZenohConfig {
+    pub mode: ZenohMode,
+    /// Endpoints to listen on, e.g. `tcp/0.0.0.0:7447` or `unixsock-stream//tmp/graspflow.sock`.
+    pub listen: Vec<String>,
+    /// Endpoints of peers or routers to connect to, e.g. `tcp/192.168.1.20:7447`.
+    pub connect: Vec<String>,
+    /// Find peers on the local network by UDP multicast.
+    pub multicast_scouting: bool,
+}
+
+impl Default for ZenohConfig {
+    fn default() -> Self {
+        Self {
+            mode: ZenohMode::Peer,
+            listen: vec![],
+            connect: vec![],
+            multicast_scouting: true,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ZenohMode {
+    #[default]
+    Peer,
+    Client,
+    Router,
+}
+
+impl ZenohMode {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Peer => "peer",
+            Self::Client => "client",
+            Self::Router => "router",
+        }
+    }
+}
+
+/// Capacities of the iceoryx2 services. Every process of a graph must use the same values:
+/// iceoryx2 refuses to open a service whose capacities differ from its creator's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Iceoryx2Config {
+    pub max_publishers: usize,
+    pub max_subscribers: usize,
+    /// The deepest queue a subscriber may ask for.
+    pub max_queue_depth: usize,
+    pub max_nodes: usize,
+}
+
+impl Default for Iceoryx2Config {
+    fn default() -> Self {
+        Self {
+            max_publishers: 4,
+            max_subscribers: 8,
+            max_queue_depth: 32,
+            max_nodes: 32,
+        }
+    }
+}
+
+/// What one topic is: its name, its backend and the largest payload it accepts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TopicConfig {
+    /// A slash-separated name such as `/camera/image`.
+    pub name: String,
+    #[serde(default)]
+    pub backend: Backend,
+    #[serde(default = "default_max_payload_bytes")]
+    pub max_payload_bytes: usize,
+}
+
+impl TopicConfig {
+    pub fn new(name: impl Into<String>, backend: Backend) -> Self {
+        Self {
+            name: name.into(),
+            backend,
+            max_payload_bytes: default_max_payload_bytes(),
+        }
+    }
+
+    pub fn with_max_payload_bytes(mut self, max_payload_bytes: usize) -> Self {
+        self.max_payload_bytes = max_payload_bytes;
+        self
+    }
+
+    /// The key (zenoh) or service name (iceoryx2) of this topic under `prefix`.
+    pub fn address(&self, prefix: &str) -> String {
+        let name = self.name.trim_matches('/');
+        let prefix = prefix.trim_matches('/');
+        if prefix.is_empty() {
+            name.to_string()
+        } else {
+            format!("{prefix}/{name}")
+        }
+    }
+}
+
+/// 16 MiB: room for uncompressed 1080p rgb8 frames, small enough to catch runaway sizes.
+pub fn default_max_payload_bytes() -> usize {
+    16 * 1024 * 1024
+}
+
+/// How a subscriber's queue behaves when messages arrive faster than it takes them.
+/// Overflow drops the oldest message, never silently: drops are counted in the stats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QueuePolicy {
+    /// Only the newest message is kept (camera frames).
+    KeepLatest,
+    /// Up to this many messages are kept.
+    Queue(usize),
+}
+
+impl Default for QueuePolicy {
+    fn default() -> Self {
+        Self::Queue(64)
+    }
+}
+
+impl QueuePolicy {
+    pub fn depth(&self) -> usize {
+        match self {
+            Self::KeepLatest => 1,
+            Self::Queue(depth) => (*depth).max(1),
+        }
+    }
+}

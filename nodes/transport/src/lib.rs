@@ -1,0 +1,40 @@
+//! Typed publish/subscribe over two backends behind one API: **zenoh** (the default; one host
+//! or many) and **iceoryx2** (same-host shared memory, for large messages such as camera
+//! frames).
+//!
+//! A [`Bus`] is a process's way onto the graph; it starts a backend on the first topic that
+//! needs it. Every sample carries a [`WireHeader`] (type hash, publisher id, sequence number)
+//! beside its CDR payload, so that a subscriber tells a wrong type from a malformed payload
+//! and counts lost samples from sequence gaps.
+//!
+//! Delivery semantics are the same on both backends: publishers never drop and never block on
+//! a slow subscriber; each subscriber has a bounded queue ([`QueuePolicy`]) whose overflow
+//! drops the oldest sample, counted in [`SubscriberStats::dropped`]. Bad samples (wrong type,
+//! malformed, oversized, foreign) are errors for one receive call and counted; the subscriber
+//! keeps running.
+
+mod bus;
+mod config;
+mod error;
+mod iceoryx_link;
+mod inbox;
+mod publisher;
+mod stats;
+mod subscriber;
+// The iceoryx2 derive for the shared-memory user header expands to an `unsafe impl`.
+#[allow(unsafe_code)]
+mod wire;
+mod zenoh_link;
+
+pub use bus::Bus;
+pub use config::{
+    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, QueuePolicy, TopicConfig,
+    ZenohConfig, ZenohMode,
+};
+pub use error::{
+    BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError,
+};
+pub use publisher::{Publisher, RawPublisher};
+pub use stats::SubscriberStats;
+pub use subscriber::{RawSample, RawSubscriber, Subscriber};
+pub use wire::{WireHeader, WIRE_HEADER_LEN};

@@ -1,0 +1,110 @@
+//! The zenoh side: one session per process, publishers that never drop, subscribers whose
+//! callbacks never block.
+
+use crate::config::{Backend, ZenohConfig};
+use crate::error::BackendStartError;
+use crate::inbox::{Delivery, Inbox};
+use std::sync::Arc;
+use zenoh::qos::CongestionControl;
+use zenoh::Wait;
+
+pub(crate) type Session = zenoh::Session;
+pub(crate) type ZenohPublisher = zenoh::pubsub::Publisher<'static>;
+pub(crate) type ZenohSubscriber = zenoh::pubsub::Subscriber<()>;
+
+fn start_error(reason: impl std::fmt::Display) -> BackendStartError {
+    BackendStartError {
+        backend: Backend::Zenoh,
+        reason: reason.to_string(),
+    }
+}
+
+/// zenoh's own configuration built from ours; values are JSON5 strings.
+fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BackendStartError> {
+    let mut zc = zenoh::Config::default();
+    let settings = [
+        ("mode", to_json5(config.mode.as_str())),
+        ("listen/endpoints", to_json5(&config.listen)),
+        ("connect/endpoints", to_json5(&config.connect)),
+        (
+            "scouting/multicast/enabled",
+            to_json5(&config.multicast_scouting),
+        ),
+    ];
+    for (key, value) in settings {
+        zc.insert_json5(key, &value)
+            .map_err(|err| start_error(format!("setting {key} = {value}: {err}")))?;
+    }
+    Ok(zc)
+}
+
+/// JSON is valid JSON5; serialising strings, lists and booleans cannot fail.
+fn to_json5<T: serde::Serialize + ?Sized>(value: &T) -> String {
+    serde_json::to_string(value).unwrap_or_default()
+}
+
+pub(crate) fn open(config: &ZenohConfig) -> Result<Session, BackendStartError> {
+    let zc = zenoh_config(config)?;
+    zenoh::open(zc).wait().map_err(|err| {
+        start_error(format!(
+            "opening a {} session (listen {:?}, connect {:?}): {err}",
+            config.mode.as_str(),
+            config.listen,
+            config.connect
+        ))
+    })
+}
+
+pub(crate) fn publisher(session: &Session, key: &str) -> Result<ZenohPublisher, String> {
+    session
+        .declare_publisher(key.to_string())
+        .congestion_control(CongestionControl::Block)
+        .wait()
+        .map_err(|err| err.to_string())
+}
+
+pub(crate) fn put(
+    publisher: &ZenohPublisher,
+    payload: Vec<u8>,
+    header: &[u8],
+) -> Result<(), String> {
+    publisher
+        .put(payload)
+        .attachment(header.to_vec())
+        .wait()
+        .map_err(|err| err.to_string())
+}
+
+pub(crate) fn has_subscribers(publisher: &ZenohPublisher) -> bool {
+    publisher
+        .matching_status()
+        .wait()
+        .map(|status| status.matching())
+        .unwrap_or(false)
+}
+
+pub(crate) fn subscriber(
+    session: &Session,
+    key: &str,
+    inbox: Arc<Inbox>,
+    max_payload_bytes: usize,
+) -> Result<ZenohSubscriber, String> {
+    session
+        .declare_subscriber(key.to_string())
+        .callback(move |sample| {
+            let header = sample
+                .attachment()
+                .map(|bytes| bytes.to_bytes().into_owned());
+            let len = sample.payload().len();
+            if len > max_payload_bytes {
+                inbox.push(Delivery::Oversized { header, len });
+                return;
+            }
+            inbox.push(Delivery::Sample {
+                header,
+                payload: sample.payload().to_bytes().into_owned(),
+            });
+        })
+        .wait()
+        .map_err(|err| err.to_string())
+}

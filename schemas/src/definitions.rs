@@ -1,0 +1,133 @@
+//! The `.msg` texts of every type, as macros so that `concat!` can join a type's text with the
+//! texts of its dependencies at compile time.
+
+macro_rules! time_msg {
+    () => {
+        "int32 sec\nuint32 nanosec\n"
+    };
+}
+macro_rules! duration_msg {
+    () => {
+        "int32 sec\nuint32 nanosec\n"
+    };
+}
+macro_rules! header_msg {
+    () => {
+        "builtin_interfaces/Time stamp\nstring frame_id\n"
+    };
+}
+macro_rules! point_msg {
+    () => {
+        "float64 x\nfloat64 y\nfloat64 z\n"
+    };
+}
+macro_rules! image_msg {
+    () => {
+        "std_msgs/Header header\nuint32 height\nuint32 width\n\
+string encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data\n"
+    };
+}
+macro_rules! joint_state_msg {
+    () => {
+        "std_msgs/Header header\nstring[] name\n\
+float64[] position\nfloat64[] velocity\nfloat64[] effort\n"
+    };
+}
+macro_rules! joint_trajectory_msg {
+    () => {
+        "std_msgs/Header header\nstring[] joint_names\n\
+JointTrajectoryPoint[] points\n"
+    };
+}
+macro_rules! joint_trajectory_point_msg {
+    () => {
+        "float64[] positions\nfloat64[] velocities\n\
+float64[] accelerations\nfloat64[] effort\nbuiltin_interfaces/Duration time_from_start\n"
+    };
+}
+
+macro_rules! marker_detection_msg {
+    () => {
+        "\
+# The red mark found in one camera frame, or an explicit \"no marker\" (found = false).
+# header.stamp is the stamp of the camera frame this was computed from.
+std_msgs/Header header
+bool found
+# Centroid in pixels from the top-left corner of the image.
+float64 cx
+float64 cy
+uint32 area_px
+# 0 (no marker) .. 1 (certain).
+float32 confidence
+uint32 image_width
+uint32 image_height
+"
+    };
+}
+
+macro_rules! arm_choice_msg {
+    () => {
+        "\
+# The arm chosen for a detected mark, with the features the choice was made from.
+# header.stamp is the stamp of the camera frame the detection came from.
+uint8 LEFT=0
+uint8 RIGHT=1
+std_msgs/Header header
+uint8 arm
+float64 cx
+float64 cy
+# Head joint angles in radians when the frame was taken.
+float64 head_pitch
+float64 head_yaw
+# Signed distance to the SVM decision boundary (positive: right).
+float64 decision_value
+"
+    };
+}
+
+macro_rules! grasp_request_msg {
+    () => {
+        "\
+# One grasp trial: where the cube is and where the head looks.
+std_msgs/Header header
+uint32 trial
+# Centre of the cube in the torso frame, metres.
+geometry_msgs/Point torso_from_cube
+# Head joint angles in radians.
+float64 head_pitch
+float64 head_yaw
+"
+    };
+}
+
+macro_rules! grasp_result_msg {
+    () => {
+        "\
+# The outcome of one grasp trial.
+uint8 LEFT=0
+uint8 RIGHT=1
+std_msgs/Header header
+uint32 trial
+bool success
+uint8 arm
+# Distance from the hand tool point to the cube centre at the end of the motion, millimetres.
+float64 hand_error_mm
+# Which hand point the error is measured at (e.g. naoqi_hand).
+string tool_point
+# Why the trial failed; empty on success.
+string reason
+"
+    };
+}
+
+/// The `MSG:` sections that follow a type's own text in a `ros2msg` schema.
+macro_rules! dependency {
+    ($name:literal, $text:expr) => {
+        concat!(
+            "================================================================================\nMSG: ",
+            $name,
+            "\n",
+            $text
+        )
+    };
+}

@@ -1,0 +1,103 @@
+//! `graspflow_msgs`: the messages of the grasping graph that ROS 2 has no standard type for.
+
+use crate::geometry_msgs::Point;
+use crate::std_msgs::Header;
+use crate::Message;
+use serde::{Deserialize, Serialize};
+
+/// Which arm; encoded as the `uint8` constants `LEFT=0` and `RIGHT=1`.
+pub const ARM_LEFT: u8 = 0;
+pub const ARM_RIGHT: u8 = 1;
+
+/// The red mark found in one camera frame, or an explicit "no marker" (`found == false`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MarkerDetection {
+    /// Stamp of the camera frame this detection was computed from.
+    pub header: Header,
+    pub found: bool,
+    /// Centroid column in pixels from the left edge.
+    pub cx: f64,
+    /// Centroid row in pixels from the top edge.
+    pub cy: f64,
+    pub area_px: u32,
+    pub confidence: f32,
+    pub image_width: u32,
+    pub image_height: u32,
+}
+
+impl Message for MarkerDetection {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/MarkerDetection";
+    const DEFINITION: &'static str = concat!(
+        marker_detection_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}
+
+/// The arm chosen for a detection, with the features {Cx, Cy, Hp, Hy} it was chosen from.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ArmChoice {
+    /// Stamp of the camera frame the detection came from.
+    pub header: Header,
+    /// [`ARM_LEFT`] or [`ARM_RIGHT`].
+    pub arm: u8,
+    pub cx: f64,
+    pub cy: f64,
+    pub head_pitch: f64,
+    pub head_yaw: f64,
+    pub decision_value: f64,
+}
+
+impl Message for ArmChoice {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/ArmChoice";
+    const DEFINITION: &'static str = concat!(
+        arm_choice_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}
+
+/// One grasp trial: where the cube is (torso frame, metres) and where the head looks (radians).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GraspRequest {
+    pub header: Header,
+    pub trial: u32,
+    pub torso_from_cube: Point,
+    pub head_pitch: f64,
+    pub head_yaw: f64,
+}
+
+impl Message for GraspRequest {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/GraspRequest";
+    const DEFINITION: &'static str = concat!(
+        grasp_request_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+        dependency!("geometry_msgs/Point", point_msg!()),
+    );
+}
+
+/// The outcome of one grasp trial.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GraspResult {
+    pub header: Header,
+    pub trial: u32,
+    pub success: bool,
+    /// [`ARM_LEFT`] or [`ARM_RIGHT`].
+    pub arm: u8,
+    /// Hand tool point to cube centre at the end of the motion.
+    pub hand_error_mm: f64,
+    /// The named tool point the error is measured at.
+    pub tool_point: String,
+    /// Why the trial failed; empty on success.
+    pub reason: String,
+}
+
+impl Message for GraspResult {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/GraspResult";
+    const DEFINITION: &'static str = concat!(
+        grasp_result_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}

@@ -1,0 +1,89 @@
+//! Every message type by its ROS 2 name, for tools that meet a type only as a string
+//! (pipeline files, topic taps, recordings).
+
+use crate::{graspflow_msgs, sensor_msgs, std_msgs, trajectory_msgs, DecodeError, Message};
+
+/// What a tool needs to know of a message type it only knows by name.
+#[derive(Clone, Copy, Debug)]
+pub struct TypeInfo {
+    pub name: &'static str,
+    pub definition: &'static str,
+    pub hash: u64,
+    /// Decodes a CDR payload of this type into JSON.
+    pub decode_json: fn(&[u8]) -> Result<serde_json::Value, DecodeError>,
+}
+
+fn decode_json<T: Message>(bytes: &[u8]) -> Result<serde_json::Value, DecodeError> {
+    let value = T::decode(bytes)?;
+    Ok(serde_json::to_value(value).unwrap_or(serde_json::Value::Null))
+}
+
+macro_rules! type_infos {
+    ($($ty:ty),* $(,)?) => {
+        [$(TypeInfo {
+            name: <$ty as Message>::TYPE_NAME,
+            definition: <$ty as Message>::DEFINITION,
+            hash: crate::type_hash(<$ty as Message>::TYPE_NAME, <$ty as Message>::DEFINITION),
+            decode_json: decode_json::<$ty>,
+        }),*]
+    };
+}
+
+/// All message types graspflow knows.
+pub static ALL_TYPES: [TypeInfo; 8] = type_infos![
+    std_msgs::Header,
+    sensor_msgs::Image,
+    sensor_msgs::JointState,
+    trajectory_msgs::JointTrajectory,
+    graspflow_msgs::MarkerDetection,
+    graspflow_msgs::ArmChoice,
+    graspflow_msgs::GraspRequest,
+    graspflow_msgs::GraspResult,
+];
+
+/// The type with this ROS 2 name (`sensor_msgs/msg/Image`).
+pub fn type_info(name: &str) -> Option<&'static TypeInfo> {
+    ALL_TYPES.iter().find(|info| info.name == name)
+}
+
+/// Runs `$body` with `$T` bound to the message type named `$name`, or evaluates `$unknown`.
+#[macro_export]
+macro_rules! with_message_type {
+    ($name:expr, $T:ident => $body:expr, unknown => $unknown:expr) => {
+        match $name {
+            "std_msgs/msg/Header" => {
+                type $T = $crate::std_msgs::Header;
+                $body
+            }
+            "sensor_msgs/msg/Image" => {
+                type $T = $crate::sensor_msgs::Image;
+                $body
+            }
+            "sensor_msgs/msg/JointState" => {
+                type $T = $crate::sensor_msgs::JointState;
+                $body
+            }
+            "trajectory_msgs/msg/JointTrajectory" => {
+                type $T = $crate::trajectory_msgs::JointTrajectory;
+                $body
+            }
+            "graspflow_msgs/msg/MarkerDetection" => {
+                type $T = $crate::graspflow_msgs::MarkerDetection;
+                $body
+            }
+            "graspflow_msgs/msg/ArmChoice" => {
+                type $T = $crate::graspflow_msgs::ArmChoice;
+                $body
+            }
+            "graspflow_msgs/msg/GraspRequest" => {
+                type $T = $crate::graspflow_msgs::GraspRequest;
+                $body
+            }
+            "graspflow_msgs/msg/GraspResult" => {
+                type $T = $crate::graspflow_msgs::GraspResult;
+                $body
+            }
+            _ => $unknown,
+        }
+    };
+}
