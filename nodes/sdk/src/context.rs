@@ -1,0 +1,138 @@
+//! [`Context`]: what a running node sees: its id, parameters, typed inputs and outputs, and
+//! whether it has been asked to stop.
+
+use crate::error::NodeError;
+use crate::spec::{NodeSpec, PortSpec};
+use graspflow_schemas::{type_info, Message};
+use graspflow_transport::{Bus, Publisher, RawPublisher, RawSubscriber, Subscriber};
+use serde::de::DeserializeOwned;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+#[derive(Debug)]
+pub struct Context {
+    spec: NodeSpec,
+    bus: Bus,
+    stop: Arc<AtomicBool>,
+}
+
+impl Context {
+    pub fn new(spec: NodeSpec, stop: Arc<AtomicBool>) -> Self {
+        let bus = Bus::new(iceoryx_node_name(&spec.id), spec.bus.clone());
+        Self { spec, bus, stop }
+    }
+
+    pub fn id(&self) -> &str {
+        &self.spec.id
+    }
+
+    pub fn spec(&self) -> &NodeSpec {
+        &self.spec
+    }
+
+    /// True once SIGINT or SIGTERM arrived: finish the current step and return.
+    pub fn should_stop(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.stop)
+    }
+
+    /// The parameter `name`, or `default` when the spec does not set it.
+    pub fn param_or<T: DeserializeOwned>(&self, name: &str, default: T) -> Result<T, NodeError> {
+        match self.spec.params.get(name) {
+            None => Ok(default),
+            Some(value) => {
+                serde_json::from_value(value.clone()).map_err(|source| NodeError::Param {
+                    node: self.spec.id.clone(),
+                    param: name.to_string(),
+                    source,
+                })
+            }
+        }
+    }
+
+    /// Fails on parameters the node does not know, so a typo is never silently ignored.
+    pub fn accept_params(&self, known: &[&str]) -> Result<(), NodeError> {
+        let unknown: Vec<String> = self
+            .spec
+            .params
+            .keys()
+            .filter(|key| !known.contains(&key.as_str()))
+            .cloned()
+            .collect();
+        if unknown.is_empty() {
+            return Ok(());
+        }
+        Err(NodeError::UnknownParams {
+            node: self.spec.id.clone(),
+            unknown,
+            known: known.join(", "),
+        })
+    }
+
+    pub fn input<T: Message>(&self, name: &str) -> Result<Subscriber<T>, NodeError> {
+        let port = self.port(&self.spec.inputs, "input", name, Some(T::TYPE_NAME))?;
+        Ok(self.bus.subscriber::<T>(&port.topic_config(), port.queue)?)
+    }
+
+    pub fn output<T: Message>(&self, name: &str) -> Result<Publisher<T>, NodeError> {
+        let port = self.port(&self.spec.outputs, "output", name, Some(T::TYPE_NAME))?;
+        Ok(self.bus.publisher::<T>(&port.topic_config())?)
+    }
+
+    /// An input of whatever type the spec declares, for nodes that handle any type.
+    pub fn raw_input(&self, name: &str) -> Result<RawSubscriber, NodeError> {
+        let port = self.port(&self.spec.inputs, "input", name, None)?;
+        Ok(self.bus.raw_subscriber(&port.topic_config(), port.queue)?)
+    }
+
+    pub fn raw_output(&self, name: &str) -> Result<RawPublisher, NodeError> {
+        let port = self.port(&self.spec.outputs, "output", name, None)?;
+        let info = type_info(&port.msg_type).ok_or_else(|| NodeError::UnknownType {
+            node: self.spec.id.clone(),
+            port: name.to_string(),
+            msg_type: port.msg_type.clone(),
+        })?;
+        Ok(self.bus.raw_publisher(&port.topic_config(), info.hash)?)
+    }
+
+    fn port<'a>(
+        &self,
+        ports: &'a std::collections::BTreeMap<String, PortSpec>,
+        kind: &'static str,
+        name: &str,
+        expected_type: Option<&'static str>,
+    ) -> Result<&'a PortSpec, NodeError> {
+        let node = || self.spec.id.clone();
+        let port = ports.get(name).ok_or_else(|| NodeError::MissingPort {
+            node: node(),
+            kind,
+            port: name.to_string(),
+        })?;
+        match expected_type {
+            Some(expected) if expected != port.msg_type => Err(NodeError::PortType {
+                node: node(),
+                kind,
+                port: name.to_string(),
+                declared: port.msg_type.clone(),
+                expected,
+            }),
+            _ => Ok(port),
+        }
+    }
+}
+
+/// iceoryx2 node names allow a restricted alphabet; node ids are mapped onto it.
+fn iceoryx_node_name(id: &str) -> String {
+    id.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,103 @@
+//! One filled-in message of every type, encoded: what `graspflow doctor` sends through a node.
+
+use graspflow_schemas::builtin_interfaces::{Duration, Time};
+use graspflow_schemas::geometry_msgs::Point;
+use graspflow_schemas::graspflow_msgs::*;
+use graspflow_schemas::sensor_msgs::{Image, JointState};
+use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use graspflow_schemas::{EncodeError, Message};
+
+fn header() -> Header {
+    Header::new(Time::now(), "CameraBottom_optical_frame")
+}
+
+fn frame() -> Image {
+    let mut image = Image::rgb8(header(), 320, 240);
+    image
+        .data
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, px)| *px = (i % 251) as u8);
+    image
+}
+
+fn trajectory() -> JointTrajectory {
+    let joints = [
+        "LShoulderPitch",
+        "LShoulderRoll",
+        "LElbowYaw",
+        "LElbowRoll",
+        "LWristYaw",
+        "LHand",
+    ];
+    let point = |i: u32| JointTrajectoryPoint {
+        positions: vec![f64::from(i) * 0.01; joints.len()],
+        time_from_start: Duration::from_secs_f64(f64::from(i) * 0.1),
+        ..Default::default()
+    };
+    JointTrajectory {
+        header: header(),
+        joint_names: joints.map(String::from).to_vec(),
+        points: (0..21).map(point).collect(),
+    }
+}
+
+/// `(type name, CDR payload)` for every message type.
+pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
+    fn one<T: Message>(message: T) -> Result<(&'static str, Vec<u8>), EncodeError> {
+        Ok((T::TYPE_NAME, message.encode()?))
+    }
+    let state = JointState {
+        header: header(),
+        name: vec!["HeadYaw".into(), "HeadPitch".into()],
+        position: vec![0.1, 0.35],
+        velocity: vec![0.0; 2],
+        effort: vec![],
+    };
+    Ok(vec![
+        one(header())?,
+        one(frame())?,
+        one(state)?,
+        one(trajectory())?,
+        one(MarkerDetection {
+            header: header(),
+            found: true,
+            cx: 161.5,
+            cy: 120.25,
+            area_px: 96,
+            confidence: 0.97,
+            image_width: 320,
+            image_height: 240,
+        })?,
+        one(ArmChoice {
+            header: header(),
+            arm: ARM_LEFT,
+            cx: 161.5,
+            cy: 120.25,
+            head_pitch: 0.35,
+            head_yaw: 0.1,
+            decision_value: -1.2,
+        })?,
+        one(GraspRequest {
+            header: header(),
+            trial: 1,
+            torso_from_cube: Point {
+                x: 0.25,
+                y: 0.05,
+                z: 0.0275,
+            },
+            head_pitch: 0.35,
+            head_yaw: 0.1,
+        })?,
+        one(GraspResult {
+            header: header(),
+            trial: 1,
+            success: true,
+            arm: ARM_LEFT,
+            hand_error_mm: 6.2,
+            tool_point: "naoqi_hand".into(),
+            reason: String::new(),
+        })?,
+    ])
+}
