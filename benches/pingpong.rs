@@ -1,1 +1,314 @@
-fn main() {}
+//! Ping-pong latency between two processes over every transport graspflow offers, with a raw
+//! unix socket and a plain memcpy as baselines. See benches/README.md for the method.
+//!
+//! `cargo bench --bench pingpong [-- --rounds N]`
+
+use anyhow::{bail, Context, Result};
+use graspflow_transport::{
+    Backend, Bus, BusConfig, QueuePolicy, RawPublisher, RawSubscriber, TopicConfig, ZenohConfig,
+    ZenohMode,
+};
+use std::io::{Read, Write};
+use std::os::unix::net::{UnixListener, UnixStream};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+const SIZES: [usize; 2] = [1024, 320 * 240 * 3];
+const WARMUP: usize = 200;
+const DEADLINE: Duration = Duration::from_secs(20);
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    Iceoryx2Poll,
+    Iceoryx2Wait,
+    ZenohTcp,
+    ZenohUnix,
+    UnixSocket,
+}
+
+impl Kind {
+    const ALL: [Kind; 5] = [
+        Kind::Iceoryx2Poll,
+        Kind::Iceoryx2Wait,
+        Kind::ZenohTcp,
+        Kind::ZenohUnix,
+        Kind::UnixSocket,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Iceoryx2Poll => "iceoryx2 (busy poll)",
+            Kind::Iceoryx2Wait => "iceoryx2 (event wait)",
+            Kind::ZenohTcp => "zenoh tcp loopback",
+            Kind::ZenohUnix => "zenoh unix socket",
+            Kind::UnixSocket => "raw unix socket",
+        }
+    }
+
+    fn parse(text: &str) -> Option<Kind> {
+        Kind::ALL
+            .into_iter()
+            .find(|kind| format!("{kind:?}") == text)
+    }
+}
+
+/// Where the two processes meet: a zenoh endpoint, a socket path, or an iceoryx2 prefix.
+fn rendezvous(kind: Kind, size: usize) -> String {
+    let pid = std::process::id();
+    match kind {
+        Kind::ZenohTcp => {
+            let port = std::net::TcpListener::bind("127.0.0.1:0")
+                .and_then(|l| l.local_addr())
+                .map(|a| a.port())
+                .unwrap_or(17447);
+            format!("tcp/127.0.0.1:{port}")
+        }
+        Kind::ZenohUnix => format!("unixsock-stream//tmp/gf-bench-{pid}-{size}.sock"),
+        Kind::UnixSocket => format!("/tmp/gf-bench-raw-{pid}-{size}.sock"),
+        Kind::Iceoryx2Poll | Kind::Iceoryx2Wait => format!("gf-bench-{pid}-{size}-{kind:?}"),
+    }
+}
+
+fn bus(kind: Kind, place: &str, listen: bool) -> Bus {
+    let endpoints = vec![place.to_string()];
+    let (listen, connect) = if listen {
+        (endpoints, vec![])
+    } else {
+        (vec![], endpoints)
+    };
+    let zenoh = ZenohConfig {
+        mode: ZenohMode::Peer,
+        listen,
+        connect,
+        multicast_scouting: false,
+    };
+    // zenoh sessions here only reach each other (no scouting), so a fixed prefix is private.
+    let prefix = if matches!(kind, Kind::Iceoryx2Poll | Kind::Iceoryx2Wait) {
+        place.to_string()
+    } else {
+        "gf-bench".to_string()
+    };
+    Bus::new(
+        format!("bench-{}", std::process::id()),
+        BusConfig {
+            prefix,
+            zenoh,
+            ..Default::default()
+        },
+    )
+}
+
+fn topic(kind: Kind, name: &str) -> TopicConfig {
+    let backend = if matches!(kind, Kind::ZenohTcp | Kind::ZenohUnix) {
+        Backend::Zenoh
+    } else {
+        Backend::Iceoryx2
+    };
+    TopicConfig::new(name, backend)
+}
+
+/// Ports of one side: publish on `out`, receive on `inp`.
+struct Ports {
+    kind: Kind,
+    publisher: RawPublisher,
+    subscriber: RawSubscriber,
+}
+
+impl Ports {
+    fn open(kind: Kind, place: &str, listen: bool, out: &str, inp: &str) -> Result<(Bus, Ports)> {
+        let bus = bus(kind, place, listen);
+        let publisher = bus.raw_publisher(&topic(kind, out), 0)?;
+        let subscriber = bus.raw_subscriber(&topic(kind, inp), QueuePolicy::Queue(8))?;
+        Ok((
+            bus,
+            Ports {
+                kind,
+                publisher,
+                subscriber,
+            },
+        ))
+    }
+
+    fn recv(&mut self, timeout: Duration) -> Result<Option<Vec<u8>>> {
+        if self.kind == Kind::Iceoryx2Poll {
+            let deadline = Instant::now() + timeout;
+            while Instant::now() < deadline {
+                if let Some(sample) = self.subscriber.try_recv()? {
+                    return Ok(Some(sample.payload));
+                }
+                std::hint::spin_loop();
+            }
+            return Ok(None);
+        }
+        Ok(self
+            .subscriber
+            .recv_timeout(timeout)?
+            .map(|sample| sample.payload))
+    }
+}
+
+fn pong(kind: Kind, place: &str) -> Result<()> {
+    if kind == Kind::UnixSocket {
+        let mut stream = UnixStream::connect(place)?;
+        let mut buf = Vec::new();
+        while read_frame(&mut stream, &mut buf).is_ok() {
+            write_frame(&mut stream, &buf)?;
+        }
+        return Ok(());
+    }
+    let (_bus, mut ports) = Ports::open(kind, place, false, "pong", "ping")?;
+    let idle = Duration::from_secs(5);
+    while let Some(payload) = ports.recv(idle)? {
+        ports.publisher.publish_bytes(payload)?;
+    }
+    Ok(())
+}
+
+fn read_frame(stream: &mut UnixStream, buf: &mut Vec<u8>) -> std::io::Result<()> {
+    let mut len = [0u8; 4];
+    stream.read_exact(&mut len)?;
+    buf.resize(u32::from_le_bytes(len) as usize, 0);
+    stream.read_exact(buf)
+}
+
+fn write_frame(stream: &mut UnixStream, payload: &[u8]) -> std::io::Result<()> {
+    stream.write_all(&(payload.len() as u32).to_le_bytes())?;
+    stream.write_all(payload)
+}
+
+fn spawn_pong(kind: Kind, place: &str) -> Result<Child> {
+    let exe = std::env::current_exe()?;
+    Ok(Command::new(exe)
+        .args(["--pong", &format!("{kind:?}"), place])
+        .spawn()?)
+}
+
+/// Round-trip times of `rounds` pings after a warm-up.
+fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Duration)> {
+    let place = rendezvous(kind, size);
+    let payload = vec![0x5a_u8; size];
+    if kind == Kind::UnixSocket {
+        let _ = std::fs::remove_file(&place);
+        let listener = UnixListener::bind(&place)?;
+        let mut child = spawn_pong(kind, &place)?;
+        let (mut stream, _) = listener.accept()?;
+        let mut buf = Vec::new();
+        let mut once = || -> Result<()> {
+            write_frame(&mut stream, &payload)?;
+            read_frame(&mut stream, &mut buf)?;
+            Ok(())
+        };
+        let result = time_rounds(rounds, &mut once);
+        drop(stream);
+        child.wait()?;
+        let _ = std::fs::remove_file(&place);
+        return result;
+    }
+    let (_bus, mut ports) = Ports::open(kind, &place, true, "ping", "pong")?;
+    let mut child = spawn_pong(kind, &place)?;
+    wait_for_pong(&mut ports, &payload)?;
+    let mut once = || -> Result<()> {
+        ports.publisher.publish_bytes(payload.clone())?;
+        match ports.recv(DEADLINE)? {
+            Some(reply) if reply.len() == size => Ok(()),
+            Some(reply) => bail!("reply of {} bytes, sent {size}", reply.len()),
+            None => bail!("no reply within {DEADLINE:?}"),
+        }
+    };
+    let result = time_rounds(rounds, &mut once);
+    child.kill().ok();
+    child.wait()?;
+    result
+}
+
+fn wait_for_pong(ports: &mut Ports, payload: &[u8]) -> Result<()> {
+    let deadline = Instant::now() + DEADLINE;
+    while Instant::now() < deadline {
+        ports.publisher.publish_bytes(payload.to_vec())?;
+        if ports.recv(Duration::from_millis(100))?.is_some() {
+            while ports.recv(Duration::from_millis(100))?.is_some() {}
+            return Ok(());
+        }
+    }
+    bail!("the pong process never answered")
+}
+
+fn time_rounds(
+    rounds: usize,
+    once: &mut dyn FnMut() -> Result<()>,
+) -> Result<(Vec<Duration>, Duration)> {
+    for _ in 0..WARMUP {
+        once()?;
+    }
+    let start = Instant::now();
+    let mut rtts = Vec::with_capacity(rounds);
+    for _ in 0..rounds {
+        let t0 = Instant::now();
+        once()?;
+        rtts.push(t0.elapsed());
+    }
+    Ok((rtts, start.elapsed()))
+}
+
+fn memcpy(size: usize, rounds: usize) -> (Vec<Duration>, Duration) {
+    let source = vec![0x5a_u8; size];
+    let mut target = vec![0u8; size];
+    let start = Instant::now();
+    let copies = (0..rounds)
+        .map(|_| {
+            let t0 = Instant::now();
+            target.copy_from_slice(std::hint::black_box(&source));
+            std::hint::black_box(&mut target);
+            // One ping-pong is two one-way trips; report a copy as a "round trip" of two copies.
+            t0.elapsed() * 2
+        })
+        .collect();
+    (copies, start.elapsed())
+}
+
+fn percentile(sorted: &[Duration], p: f64) -> Duration {
+    sorted[((sorted.len() as f64 - 1.0) * p).round() as usize]
+}
+
+fn print_row(name: &str, size: usize, mut rtts: Vec<Duration>, total: Duration) {
+    rtts.sort();
+    let one_way_us = |d: Duration| d.as_secs_f64() * 1e6 / 2.0;
+    let messages_per_sec = 2.0 * rtts.len() as f64 / total.as_secs_f64();
+    println!(
+        "| {name:<22} | {size:>7} | {:>9.1} | {:>9.1} | {messages_per_sec:>11.0} |",
+        one_way_us(percentile(&rtts, 0.5)),
+        one_way_us(percentile(&rtts, 0.99)),
+    );
+}
+
+fn rounds_arg(args: &[String]) -> usize {
+    args.windows(2)
+        .find(|w| w[0] == "--rounds")
+        .and_then(|w| w[1].parse().ok())
+        .unwrap_or(2000)
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(at) = args.iter().position(|a| a == "--pong") {
+        let kind = args
+            .get(at + 1)
+            .and_then(|k| Kind::parse(k))
+            .context("--pong <kind> <place>")?;
+        return pong(kind, args.get(at + 2).context("--pong <kind> <place>")?);
+    }
+    let rounds = rounds_arg(&args);
+    println!("ping-pong between two processes, {rounds} round trips after {WARMUP} warm-up; one-way = round trip / 2");
+    println!("| transport              |   bytes | p50 us    | p99 us    | messages/s  |");
+    println!("|------------------------|--------:|----------:|----------:|------------:|");
+    for size in SIZES {
+        let (rtts, total) = memcpy(size, rounds);
+        print_row("memcpy (baseline)", size, rtts, total);
+        for kind in Kind::ALL {
+            let (rtts, total) = ping(kind, size, rounds)
+                .with_context(|| format!("{} with {size} bytes", kind.name()))?;
+            print_row(kind.name(), size, rtts, total);
+        }
+    }
+    Ok(())
+}

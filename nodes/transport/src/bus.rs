@@ -93,9 +93,8 @@ impl Bus {
             ),
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
-                PubLink::Iceoryx2(
-                    IoxPublisher::create(&node, &address, &self.config.iceoryx2).map_err(port)?,
-                )
+                let publisher = IoxPublisher::create(&node, &address, &self.config.iceoryx2);
+                PubLink::Iceoryx2(Box::new(publisher.map_err(port)?))
             }
         };
         Ok(RawPublisher::new(topic.clone(), type_hash, link))
@@ -149,10 +148,9 @@ impl Bus {
                     QueuePolicy::KeepLatest => 2,
                     QueuePolicy::Queue(depth) => depth,
                 };
-                SubLink::Iceoryx2(
-                    IoxSubscriber::create(&node, &address, &self.config.iceoryx2, depth)
-                        .map_err(port)?,
-                )
+                let subscriber =
+                    IoxSubscriber::create(&node, &address, &self.config.iceoryx2, depth);
+                SubLink::Iceoryx2(Box::new(subscriber.map_err(port)?))
             }
         };
         Ok(RawSubscriber::new(topic.clone(), policy, link))

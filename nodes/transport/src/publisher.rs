@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 #[derive(Debug)]
 pub(crate) enum PubLink {
     Zenoh(ZenohPublisher),
-    Iceoryx2(IoxPublisher),
+    Iceoryx2(Box<IoxPublisher>),
 }
 
 /// Publishes already encoded payloads of one message type on one topic.

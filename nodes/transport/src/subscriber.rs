@@ -18,7 +18,7 @@ pub(crate) enum SubLink {
         inbox: Arc<Inbox>,
         _subscriber: ZenohSubscriber,
     },
-    Iceoryx2(IoxSubscriber),
+    Iceoryx2(Box<IoxSubscriber>),
 }
 
 /// One sample as it came off the wire.
