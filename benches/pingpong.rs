@@ -5,8 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use graspflow_transport::{
-    Backend, Bus, BusConfig, QueuePolicy, RawPublisher, RawSubscriber, TopicConfig, ZenohConfig,
-    ZenohMode,
+    Backend, Bus, BusConfig, QueuePolicy, RawPublisher, RawSubscriber, TopicConfig, ZenohConfig, ZenohMode,
 };
 use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
@@ -27,13 +26,8 @@ enum Kind {
 }
 
 impl Kind {
-    const ALL: [Kind; 5] = [
-        Kind::Iceoryx2Poll,
-        Kind::Iceoryx2Wait,
-        Kind::ZenohTcp,
-        Kind::ZenohUnix,
-        Kind::UnixSocket,
-    ];
+    const ALL: [Kind; 5] =
+        [Kind::Iceoryx2Poll, Kind::Iceoryx2Wait, Kind::ZenohTcp, Kind::ZenohUnix, Kind::UnixSocket];
 
     fn name(self) -> &'static str {
         match self {
@@ -46,9 +40,7 @@ impl Kind {
     }
 
     fn parse(text: &str) -> Option<Kind> {
-        Kind::ALL
-            .into_iter()
-            .find(|kind| format!("{kind:?}") == text)
+        Kind::ALL.into_iter().find(|kind| format!("{kind:?}") == text)
     }
 }
 
@@ -71,39 +63,20 @@ fn rendezvous(kind: Kind, size: usize) -> String {
 
 fn bus(kind: Kind, place: &str, listen: bool) -> Bus {
     let endpoints = vec![place.to_string()];
-    let (listen, connect) = if listen {
-        (endpoints, vec![])
-    } else {
-        (vec![], endpoints)
-    };
-    let zenoh = ZenohConfig {
-        mode: ZenohMode::Peer,
-        listen,
-        connect,
-        multicast_scouting: false,
-    };
+    let (listen, connect) = if listen { (endpoints, vec![]) } else { (vec![], endpoints) };
+    let zenoh = ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false };
     // zenoh sessions here only reach each other (no scouting), so a fixed prefix is private.
     let prefix = if matches!(kind, Kind::Iceoryx2Poll | Kind::Iceoryx2Wait) {
         place.to_string()
     } else {
         "gf-bench".to_string()
     };
-    Bus::new(
-        format!("bench-{}", std::process::id()),
-        BusConfig {
-            prefix,
-            zenoh,
-            ..Default::default()
-        },
-    )
+    Bus::new(format!("bench-{}", std::process::id()), BusConfig { prefix, zenoh, ..Default::default() })
 }
 
 fn topic(kind: Kind, name: &str) -> TopicConfig {
-    let backend = if matches!(kind, Kind::ZenohTcp | Kind::ZenohUnix) {
-        Backend::Zenoh
-    } else {
-        Backend::Iceoryx2
-    };
+    let backend =
+        if matches!(kind, Kind::ZenohTcp | Kind::ZenohUnix) { Backend::Zenoh } else { Backend::Iceoryx2 };
     TopicConfig::new(name, backend)
 }
 
@@ -119,32 +92,37 @@ impl Ports {
         let bus = bus(kind, place, listen);
         let publisher = bus.raw_publisher(&topic(kind, out), 0)?;
         let subscriber = bus.raw_subscriber(&topic(kind, inp), QueuePolicy::Queue(8))?;
-        Ok((
-            bus,
-            Ports {
-                kind,
-                publisher,
-                subscriber,
-            },
-        ))
+        Ok((bus, Ports { kind, publisher, subscriber }))
     }
 
-    fn recv(&mut self, timeout: Duration) -> Result<Option<Vec<u8>>> {
-        if self.kind == Kind::Iceoryx2Poll {
-            let deadline = Instant::now() + timeout;
-            while Instant::now() < deadline {
-                if let Some(sample) = self.subscriber.try_recv()? {
-                    return Ok(Some(sample.payload));
-                }
-                std::hint::spin_loop();
-            }
-            return Ok(None);
-        }
-        Ok(self
-            .subscriber
-            .recv_timeout(timeout)?
-            .map(|sample| sample.payload))
+    fn send(&self, payload: &[u8]) -> Result<()> {
+        send(&self.publisher, payload)
     }
+
+    /// Receives one sample and hands its payload to `read` where it lies (in shared memory on
+    /// iceoryx2); busy-polls for [`Kind::Iceoryx2Poll`].
+    fn recv_with<R>(&mut self, timeout: Duration, read: &mut dyn FnMut(&[u8]) -> R) -> Result<Option<R>> {
+        let deadline = Instant::now() + timeout;
+        let wait = if self.kind == Kind::Iceoryx2Poll { Duration::ZERO } else { timeout };
+        loop {
+            if let Some(result) = self.subscriber.recv_with(wait, |_, payload| read(payload))? {
+                return Ok(Some(result));
+            }
+            if Instant::now() >= deadline {
+                return Ok(None);
+            }
+            std::hint::spin_loop();
+        }
+    }
+
+    fn recv_len(&mut self, timeout: Duration) -> Result<Option<usize>> {
+        self.recv_with(timeout, &mut |payload| payload.len())
+    }
+}
+
+/// Sends `payload`: on iceoryx2 one copy into a loaned shared-memory sample.
+fn send(publisher: &RawPublisher, payload: &[u8]) -> Result<()> {
+    Ok(publisher.publish_slice(payload)?)
 }
 
 fn pong(kind: Kind, place: &str) -> Result<()> {
@@ -156,10 +134,16 @@ fn pong(kind: Kind, place: &str) -> Result<()> {
         }
         return Ok(());
     }
-    let (_bus, mut ports) = Ports::open(kind, place, false, "pong", "ping")?;
-    let idle = Duration::from_secs(5);
-    while let Some(payload) = ports.recv(idle)? {
-        ports.publisher.publish_bytes(payload)?;
+    let (_bus, ports) = Ports::open(kind, place, false, "pong", "ping")?;
+    let Ports { publisher, mut subscriber, .. } = ports;
+    let wait = if kind == Kind::Iceoryx2Poll { Duration::ZERO } else { Duration::from_millis(100) };
+    let mut last = Instant::now();
+    while last.elapsed() < Duration::from_secs(5) {
+        // The reply is written from the received sample where it lies: one copy per hop.
+        if let Some(sent) = subscriber.recv_with(wait, |_, payload| send(&publisher, payload))? {
+            sent?;
+            last = Instant::now();
+        }
     }
     Ok(())
 }
@@ -178,9 +162,7 @@ fn write_frame(stream: &mut UnixStream, payload: &[u8]) -> std::io::Result<()> {
 
 fn spawn_pong(kind: Kind, place: &str) -> Result<Child> {
     let exe = std::env::current_exe()?;
-    Ok(Command::new(exe)
-        .args(["--pong", &format!("{kind:?}"), place])
-        .spawn()?)
+    Ok(Command::new(exe).args(["--pong", &format!("{kind:?}"), place]).spawn()?)
 }
 
 /// Round-trip times of `rounds` pings after a warm-up.
@@ -208,10 +190,10 @@ fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Durati
     let mut child = spawn_pong(kind, &place)?;
     wait_for_pong(&mut ports, &payload)?;
     let mut once = || -> Result<()> {
-        ports.publisher.publish_bytes(payload.clone())?;
-        match ports.recv(DEADLINE)? {
-            Some(reply) if reply.len() == size => Ok(()),
-            Some(reply) => bail!("reply of {} bytes, sent {size}", reply.len()),
+        ports.send(&payload)?;
+        match ports.recv_len(DEADLINE)? {
+            Some(len) if len == size => Ok(()),
+            Some(len) => bail!("reply of {len} bytes, sent {size}"),
             None => bail!("no reply within {DEADLINE:?}"),
         }
     };
@@ -224,19 +206,16 @@ fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Durati
 fn wait_for_pong(ports: &mut Ports, payload: &[u8]) -> Result<()> {
     let deadline = Instant::now() + DEADLINE;
     while Instant::now() < deadline {
-        ports.publisher.publish_bytes(payload.to_vec())?;
-        if ports.recv(Duration::from_millis(100))?.is_some() {
-            while ports.recv(Duration::from_millis(100))?.is_some() {}
+        ports.send(payload)?;
+        if ports.recv_len(Duration::from_millis(100))?.is_some() {
+            while ports.recv_len(Duration::from_millis(100))?.is_some() {}
             return Ok(());
         }
     }
     bail!("the pong process never answered")
 }
 
-fn time_rounds(
-    rounds: usize,
-    once: &mut dyn FnMut() -> Result<()>,
-) -> Result<(Vec<Duration>, Duration)> {
+fn time_rounds(rounds: usize, once: &mut dyn FnMut() -> Result<()>) -> Result<(Vec<Duration>, Duration)> {
     for _ in 0..WARMUP {
         once()?;
     }
@@ -282,19 +261,13 @@ fn print_row(name: &str, size: usize, mut rtts: Vec<Duration>, total: Duration) 
 }
 
 fn rounds_arg(args: &[String]) -> usize {
-    args.windows(2)
-        .find(|w| w[0] == "--rounds")
-        .and_then(|w| w[1].parse().ok())
-        .unwrap_or(2000)
+    args.windows(2).find(|w| w[0] == "--rounds").and_then(|w| w[1].parse().ok()).unwrap_or(2000)
 }
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();
     if let Some(at) = args.iter().position(|a| a == "--pong") {
-        let kind = args
-            .get(at + 1)
-            .and_then(|k| Kind::parse(k))
-            .context("--pong <kind> <place>")?;
+        let kind = args.get(at + 1).and_then(|k| Kind::parse(k)).context("--pong <kind> <place>")?;
         return pong(kind, args.get(at + 2).context("--pong <kind> <place>")?);
     }
     let rounds = rounds_arg(&args);
@@ -305,8 +278,8 @@ fn main() -> Result<()> {
         let (rtts, total) = memcpy(size, rounds);
         print_row("memcpy (baseline)", size, rtts, total);
         for kind in Kind::ALL {
-            let (rtts, total) = ping(kind, size, rounds)
-                .with_context(|| format!("{} with {size} bytes", kind.name()))?;
+            let (rtts, total) =
+                ping(kind, size, rounds).with_context(|| format!("{} with {size} bytes", kind.name()))?;
             print_row(kind.name(), size, rtts, total);
         }
     }

@@ -22,10 +22,7 @@ pub fn spawn_node(program: &str, spec: &Path) -> Result<Child> {
         .stdin(std::process::Stdio::null())
         .spawn()
         .with_context(|| format!("starting node program {program}"))?;
-    Ok(Child {
-        program: program.to_string(),
-        process,
-    })
+    Ok(Child { program: program.to_string(), process })
 }
 
 impl Child {

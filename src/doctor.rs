@@ -43,10 +43,7 @@ pub fn run(rounds: usize, json: bool) -> Result<()> {
 }
 
 fn print_table(reports: &[TypeReport]) {
-    println!(
-        "{:<9} {:<38} {:>9} {:>12} {:>12}",
-        "backend", "type", "bytes", "rtt p50 us", "rtt max us"
-    );
+    println!("{:<9} {:<38} {:>9} {:>12} {:>12}", "backend", "type", "bytes", "rtt p50 us", "rtt max us");
     for r in reports {
         println!(
             "{:<9} {:<38} {:>9} {:>12.1} {:>12.1}",
@@ -57,42 +54,20 @@ fn print_table(reports: &[TypeReport]) {
             r.round_trip_max_us
         );
     }
-    println!(
-        "all {} message types crossed both backends between two processes",
-        reports.len() / 2
-    );
+    println!("all {} message types crossed both backends between two processes", reports.len() / 2);
 }
 
 fn bus_config(prefix: &str, listen: Vec<String>, connect: Vec<String>) -> BusConfig {
-    let zenoh = ZenohConfig {
-        mode: ZenohMode::Peer,
-        listen,
-        connect,
-        multicast_scouting: false,
-    };
-    BusConfig {
-        prefix: prefix.to_string(),
-        zenoh,
-        ..Default::default()
-    }
+    let zenoh = ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false };
+    BusConfig { prefix: prefix.to_string(), zenoh, ..Default::default() }
 }
 
 fn echo_spec(backend: Backend, bus: BusConfig, types: &[&'static str]) -> NodeSpec {
-    let mut spec = NodeSpec {
-        id: format!("doctor-echo-{backend}"),
-        bus,
-        ..Default::default()
-    };
+    let mut spec = NodeSpec { id: format!("doctor-echo-{backend}"), bus, ..Default::default() };
     for (i, msg_type) in types.iter().enumerate() {
         let port = format!("t{i}");
-        spec.inputs.insert(
-            port.clone(),
-            PortSpec::new(format!("/doctor/in/{i}"), *msg_type, backend),
-        );
-        spec.outputs.insert(
-            port,
-            PortSpec::new(format!("/doctor/out/{i}"), *msg_type, backend),
-        );
+        spec.inputs.insert(port.clone(), PortSpec::new(format!("/doctor/in/{i}"), *msg_type, backend));
+        spec.outputs.insert(port, PortSpec::new(format!("/doctor/out/{i}"), *msg_type, backend));
     }
     spec
 }
@@ -100,26 +75,16 @@ fn echo_spec(backend: Backend, bus: BusConfig, types: &[&'static str]) -> NodeSp
 fn check_backend(backend: Backend, dir: &Path, rounds: usize) -> Result<Vec<TypeReport>> {
     let examples = examples()?;
     let prefix = format!("graspflow-doctor-{}-{backend}", std::process::id());
-    let endpoint = format!(
-        "unixsock-stream/{}",
-        dir.join(format!("{backend}.sock")).display()
-    );
-    let bus = Bus::new(
-        format!("doctor-{backend}"),
-        bus_config(&prefix, vec![endpoint.clone()], vec![]),
-    );
+    let endpoint = format!("unixsock-stream/{}", dir.join(format!("{backend}.sock")).display());
+    let bus = Bus::new(format!("doctor-{backend}"), bus_config(&prefix, vec![endpoint.clone()], vec![]));
     let types: Vec<&'static str> = examples.iter().map(|(name, _)| *name).collect();
     let spec = echo_spec(backend, bus_config(&prefix, vec![], vec![endpoint]), &types);
     let mut ports = Vec::new();
     for (i, (msg_type, _)) in examples.iter().enumerate() {
-        let hash = graspflow_schemas::type_info(msg_type)
-            .map(|info| info.hash)
-            .unwrap_or_default();
+        let hash = graspflow_schemas::type_info(msg_type).map(|info| info.hash).unwrap_or_default();
         let publisher = bus.raw_publisher(&spec.inputs[&format!("t{i}")].topic_config(), hash)?;
-        let subscriber = bus.raw_subscriber(
-            &spec.outputs[&format!("t{i}")].topic_config(),
-            QueuePolicy::Queue(8),
-        )?;
+        let subscriber =
+            bus.raw_subscriber(&spec.outputs[&format!("t{i}")].topic_config(), QueuePolicy::Queue(8))?;
         ports.push((publisher, subscriber));
     }
     let spec_path = write_spec(dir, &spec)?;
@@ -154,26 +119,15 @@ fn round_trips(
     let deadline = Instant::now() + DISCOVERY_DEADLINE;
     loop {
         if Instant::now() > deadline {
-            bail!(
-                "the echo node did not answer on {} within {DISCOVERY_DEADLINE:?}",
-                publisher.topic()
-            );
+            bail!("the echo node did not answer on {} within {DISCOVERY_DEADLINE:?}", publisher.topic());
         }
         publisher.publish_bytes(payload.to_vec())?;
-        if subscriber
-            .recv_timeout(Duration::from_millis(100))?
-            .is_some()
-        {
+        if subscriber.recv_timeout(Duration::from_millis(100))?.is_some() {
             break;
         }
     }
-    while subscriber
-        .recv_timeout(Duration::from_millis(100))?
-        .is_some()
-    {}
-    (0..rounds)
-        .map(|_| one_round_trip(publisher, subscriber, payload))
-        .collect()
+    while subscriber.recv_timeout(Duration::from_millis(100))?.is_some() {}
+    (0..rounds).map(|_| one_round_trip(publisher, subscriber, payload)).collect()
 }
 
 fn one_round_trip(
@@ -184,10 +138,7 @@ fn one_round_trip(
     let start = Instant::now();
     publisher.publish_bytes(payload.to_vec())?;
     let Some(reply) = subscriber.recv_timeout(REPLY_DEADLINE)? else {
-        bail!(
-            "no reply on {} within {REPLY_DEADLINE:?}",
-            subscriber.topic()
-        );
+        bail!("no reply on {} within {REPLY_DEADLINE:?}", subscriber.topic());
     };
     let elapsed = start.elapsed();
     if reply.payload != payload {
@@ -221,10 +172,7 @@ fn report(
 fn stop_cleanly(child: &mut Child) -> Result<()> {
     let status = child.terminate(Duration::from_secs(10))?;
     if !status.success() {
-        bail!(
-            "node {} did not exit cleanly on SIGTERM: {status}",
-            child.program()
-        );
+        bail!("node {} did not exit cleanly on SIGTERM: {status}", child.program());
     }
     Ok(())
 }

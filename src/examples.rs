@@ -14,23 +14,12 @@ fn header() -> Header {
 
 fn frame() -> Image {
     let mut image = Image::rgb8(header(), 320, 240);
-    image
-        .data
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, px)| *px = (i % 251) as u8);
+    image.data.iter_mut().enumerate().for_each(|(i, px)| *px = (i % 251) as u8);
     image
 }
 
 fn trajectory() -> JointTrajectory {
-    let joints = [
-        "LShoulderPitch",
-        "LShoulderRoll",
-        "LElbowYaw",
-        "LElbowRoll",
-        "LWristYaw",
-        "LHand",
-    ];
+    let joints = ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand"];
     let point = |i: u32| JointTrajectoryPoint {
         positions: vec![f64::from(i) * 0.01; joints.len()],
         time_from_start: Duration::from_secs_f64(f64::from(i) * 0.1),
@@ -82,11 +71,7 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
         one(GraspRequest {
             header: header(),
             trial: 1,
-            torso_from_cube: Point {
-                x: 0.25,
-                y: 0.05,
-                z: 0.0275,
-            },
+            torso_from_cube: Point { x: 0.25, y: 0.05, z: 0.0275 },
             head_pitch: 0.35,
             head_yaw: 0.1,
         })?,

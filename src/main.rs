@@ -59,10 +59,7 @@ fn run_node(program: &str, args: &[String]) -> ExitCode {
         Some(program) => (program.run)(args),
         None => {
             let known: Vec<&str> = programs::PROGRAMS.iter().map(|p| p.name).collect();
-            eprintln!(
-                "error: no node program {program:?}; built-in programs: {}",
-                known.join(", ")
-            );
+            eprintln!("error: no node program {program:?}; built-in programs: {}", known.join(", "));
             ExitCode::FAILURE
         }
     }
@@ -83,12 +80,7 @@ fn run(command: Command) -> Result<ExitCode> {
         },
         Command::Nodes => {
             for program in programs::PROGRAMS {
-                println!(
-                    "{:<10} {} (params: {})",
-                    program.name,
-                    program.summary,
-                    program.params.join(", ")
-                );
+                println!("{:<10} {} (params: {})", program.name, program.summary, program.params.join(", "));
             }
         }
     }

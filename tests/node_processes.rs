@@ -35,10 +35,8 @@ fn echo_spec(id: &str, params: serde_json::Value) -> serde_json::Value {
 
 #[test]
 fn every_message_type_crosses_both_backends_between_processes() {
-    let output = Command::new(GRASPFLOW)
-        .args(["doctor", "--rounds", "5", "--json"])
-        .output()
-        .expect("run doctor");
+    let output =
+        Command::new(GRASPFLOW).args(["doctor", "--rounds", "5", "--json"]).output().expect("run doctor");
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "doctor failed: {stderr}");
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -46,9 +44,7 @@ fn every_message_type_crosses_both_backends_between_processes() {
     for backend in ["zenoh", "iceoryx2"] {
         for info in &graspflow_schemas::ALL_TYPES {
             assert!(
-                reports
-                    .iter()
-                    .any(|r| r["backend"] == backend && r["msg_type"] == info.name),
+                reports.iter().any(|r| r["backend"] == backend && r["msg_type"] == info.name),
                 "{} over {backend} missing from {stdout}",
                 info.name
             );
@@ -70,10 +66,8 @@ fn sigterm_stops_a_node_cleanly() {
         .spawn()
         .expect("spawn echo");
     let mut lines = BufReader::new(child.stderr.take().expect("stderr")).lines();
-    let started = lines
-        .by_ref()
-        .map_while(Result::ok)
-        .any(|line| line.contains("sigterm-echo  INFO started"));
+    let started =
+        lines.by_ref().map_while(Result::ok).any(|line| line.contains("sigterm-echo  INFO started"));
     assert!(started, "the node never said it started");
     kill(Pid::from_raw(child.id() as i32), Signal::SIGTERM).expect("SIGTERM");
     let deadline = Instant::now() + DEADLINE;
@@ -81,20 +75,14 @@ fn sigterm_stops_a_node_cleanly() {
         if let Some(status) = child.try_wait().expect("wait") {
             break status;
         }
-        assert!(
-            Instant::now() < deadline,
-            "the node did not exit after SIGTERM"
-        );
+        assert!(Instant::now() < deadline, "the node did not exit after SIGTERM");
         std::thread::sleep(Duration::from_millis(20));
     };
     assert!(status.success(), "exit status after SIGTERM: {status}");
 }
 
 fn node_error(args: &[&str]) -> String {
-    let output = Command::new(GRASPFLOW)
-        .args(args)
-        .output()
-        .expect("run node");
+    let output = Command::new(GRASPFLOW).args(args).output().expect("run node");
     assert!(!output.status.success(), "expected a failure from {args:?}");
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
@@ -104,15 +92,9 @@ fn bad_wiring_is_reported_with_the_file_and_node() {
     let missing = node_error(&["node", "echo", "--spec", "/nonexistent/spec.json"]);
     assert!(missing.contains("/nonexistent/spec.json"), "{missing}");
 
-    let typo = write_spec(
-        "typo",
-        echo_spec("typo-echo", serde_json::json!({"cuont": 3})),
-    );
+    let typo = write_spec("typo", echo_spec("typo-echo", serde_json::json!({"cuont": 3})));
     let err = node_error(&["node", "echo", "--spec", typo.to_str().expect("utf-8")]);
-    assert!(
-        err.contains("typo-echo") && err.contains("cuont") && err.contains("count"),
-        "{err}"
-    );
+    assert!(err.contains("typo-echo") && err.contains("cuont") && err.contains("count"), "{err}");
 
     let mut unknown_key = echo_spec("key-echo", serde_json::json!({}));
     unknown_key["inputs"]["x"]["tpoic"] = "/t".into();

@@ -22,10 +22,7 @@ pub enum DecodeError {
     #[error("{type_name}: payload of {len} bytes is shorter than the 4-byte CDR header")]
     TooShort { type_name: &'static str, len: usize },
     #[error("{type_name}: unsupported CDR encapsulation {kind:02x?} (expected 00 01 or 00 00)")]
-    Encapsulation {
-        type_name: &'static str,
-        kind: [u8; 2],
-    },
+    Encapsulation { type_name: &'static str, kind: [u8; 2] },
     #[error("{type_name}: malformed CDR: {source}")]
     Cdr {
         type_name: &'static str,
@@ -33,21 +30,49 @@ pub enum DecodeError {
         source: cdr_encoding::Error,
     },
     #[error("{type_name}: {extra} bytes left over after the message (wrong type?)")]
-    Trailing {
-        type_name: &'static str,
-        extra: usize,
-    },
+    Trailing { type_name: &'static str, extra: usize },
 }
 
 /// Encodes `value` as little-endian CDR behind the ROS 2 encapsulation header.
-pub fn encode<T: serde::Serialize>(
-    value: &T,
-    type_name: &'static str,
-) -> Result<Vec<u8>, EncodeError> {
+pub fn encode<T: serde::Serialize>(value: &T, type_name: &'static str) -> Result<Vec<u8>, EncodeError> {
     let mut out = CDR_LE_HEADER.to_vec();
     cdr_encoding::to_writer::<T, LittleEndian, _>(&mut out, value)
         .map_err(|source| EncodeError { type_name, source })?;
     Ok(out)
+}
+
+/// The size of `encode`'s output, computed without touching the payload's bytes.
+pub fn encoded_len<T: serde::Serialize>(value: &T, type_name: &'static str) -> Result<usize, EncodeError> {
+    let mut counter = ByteCounter(CDR_LE_HEADER.len());
+    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut counter, value)
+        .map_err(|source| EncodeError { type_name, source })?;
+    Ok(counter.0)
+}
+
+/// Encodes like [`encode`] into `out`, which must be exactly [`encoded_len`] bytes (shared
+/// memory loaned from a publisher, say).
+pub fn encode_into<T: serde::Serialize>(
+    value: &T,
+    out: &mut [u8],
+    type_name: &'static str,
+) -> Result<(), EncodeError> {
+    let (header, mut body) = out.split_at_mut(CDR_LE_HEADER.len().min(out.len()));
+    header.copy_from_slice(&CDR_LE_HEADER[..header.len()]);
+    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut body, value)
+        .map_err(|source| EncodeError { type_name, source })
+}
+
+struct ByteCounter(usize);
+
+impl std::io::Write for ByteCounter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0 += buf.len();
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Decodes a CDR payload (either byte order) that starts with its encapsulation header.
@@ -56,10 +81,7 @@ pub fn decode<T: serde::de::DeserializeOwned>(
     type_name: &'static str,
 ) -> Result<T, DecodeError> {
     if bytes.len() < CDR_LE_HEADER.len() {
-        return Err(DecodeError::TooShort {
-            type_name,
-            len: bytes.len(),
-        });
+        return Err(DecodeError::TooShort { type_name, len: bytes.len() });
     }
     let (header, body) = bytes.split_at(CDR_LE_HEADER.len());
     let kind = [header[0], header[1]];

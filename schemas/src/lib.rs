@@ -19,7 +19,7 @@ pub mod sensor_msgs;
 pub mod std_msgs;
 pub mod trajectory_msgs;
 
-pub use cdr::{decode, encode, DecodeError, EncodeError, CDR_LE_HEADER};
+pub use cdr::{decode, encode, encode_into, encoded_len, DecodeError, EncodeError, CDR_LE_HEADER};
 pub use registry::{type_info, TypeInfo, ALL_TYPES};
 
 /// A typed message that can travel on a graspflow topic.
@@ -39,6 +39,14 @@ pub trait Message:
 
     fn encode(&self) -> Result<Vec<u8>, EncodeError> {
         encode(self, Self::TYPE_NAME)
+    }
+
+    fn encoded_len(&self) -> Result<usize, EncodeError> {
+        encoded_len(self, Self::TYPE_NAME)
+    }
+
+    fn encode_into(&self, out: &mut [u8]) -> Result<(), EncodeError> {
+        encode_into(self, out, Self::TYPE_NAME)
     }
 
     fn decode(bytes: &[u8]) -> Result<Self, DecodeError> {

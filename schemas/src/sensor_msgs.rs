@@ -23,15 +23,7 @@ impl Image {
     pub fn rgb8(header: Header, width: u32, height: u32) -> Self {
         let step = width * 3;
         let data = vec![0; step as usize * height as usize];
-        Self {
-            header,
-            height,
-            width,
-            encoding: "rgb8".into(),
-            is_bigendian: 0,
-            step,
-            data,
-        }
+        Self { header, height, width, encoding: "rgb8".into(), is_bigendian: 0, step, data }
     }
 }
 

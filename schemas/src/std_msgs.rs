@@ -13,17 +13,12 @@ pub struct Header {
 
 impl Header {
     pub fn new(stamp: Time, frame_id: impl Into<String>) -> Self {
-        Self {
-            stamp,
-            frame_id: frame_id.into(),
-        }
+        Self { stamp, frame_id: frame_id.into() }
     }
 }
 
 impl Message for Header {
     const TYPE_NAME: &'static str = "std_msgs/msg/Header";
-    const DEFINITION: &'static str = concat!(
-        header_msg!(),
-        dependency!("builtin_interfaces/Time", time_msg!())
-    );
+    const DEFINITION: &'static str =
+        concat!(header_msg!(), dependency!("builtin_interfaces/Time", time_msg!()));
 }

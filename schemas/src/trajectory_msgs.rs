@@ -29,10 +29,7 @@ impl Message for JointTrajectory {
         joint_trajectory_msg!(),
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
-        dependency!(
-            "trajectory_msgs/JointTrajectoryPoint",
-            joint_trajectory_point_msg!()
-        ),
+        dependency!("trajectory_msgs/JointTrajectoryPoint", joint_trajectory_point_msg!()),
         dependency!("builtin_interfaces/Duration", duration_msg!()),
     );
 }

@@ -10,13 +10,7 @@ use graspflow_schemas::{type_info, with_message_type, DecodeError, Message, ALL_
 use proptest::prelude::*;
 
 fn header() -> Header {
-    Header::new(
-        Time {
-            sec: 1_700_000_000,
-            nanosec: 123_456_789,
-        },
-        "CameraBottom_optical_frame",
-    )
+    Header::new(Time { sec: 1_700_000_000, nanosec: 123_456_789 }, "CameraBottom_optical_frame")
 }
 
 fn round_trip<T: Message + PartialEq>(value: T) {
@@ -27,12 +21,8 @@ fn round_trip<T: Message + PartialEq>(value: T) {
 
 #[test]
 fn header_bytes_match_ros2_layout() {
-    let bytes = Header::new(Time { sec: 1, nanosec: 2 }, "ab")
-        .encode()
-        .expect("encode");
-    let expected = [
-        0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, b'a', b'b', 0,
-    ];
+    let bytes = Header::new(Time { sec: 1, nanosec: 2 }, "ab").encode().expect("encode");
+    let expected = [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, b'a', b'b', 0];
     assert_eq!(bytes, expected);
 }
 
@@ -66,11 +56,7 @@ fn big_endian_payloads_decode_too() {
 #[test]
 fn every_type_round_trips() {
     let mut image = Image::rgb8(header(), 320, 240);
-    image
-        .data
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, px)| *px = (i % 251) as u8);
+    image.data.iter_mut().enumerate().for_each(|(i, px)| *px = (i % 251) as u8);
     round_trip(image);
     round_trip(JointState {
         header: header(),
@@ -90,28 +76,12 @@ fn every_type_round_trips() {
             })
             .collect(),
     });
-    round_trip(MarkerDetection {
-        header: header(),
-        found: true,
-        cx: 160.25,
-        cy: 99.5,
-        ..Default::default()
-    });
-    round_trip(ArmChoice {
-        header: header(),
-        arm: ARM_RIGHT,
-        cx: 1.0,
-        cy: 2.0,
-        ..Default::default()
-    });
+    round_trip(MarkerDetection { header: header(), found: true, cx: 160.25, cy: 99.5, ..Default::default() });
+    round_trip(ArmChoice { header: header(), arm: ARM_RIGHT, cx: 1.0, cy: 2.0, ..Default::default() });
     round_trip(GraspRequest {
         header: header(),
         trial: 3,
-        torso_from_cube: Point {
-            x: 0.2,
-            y: 0.1,
-            z: 0.01,
-        },
+        torso_from_cube: Point { x: 0.2, y: 0.1, z: 0.01 },
         head_pitch: 0.3,
         head_yaw: -0.1,
     });
@@ -127,23 +97,14 @@ fn every_type_round_trips() {
 #[test]
 fn a_payload_of_another_type_is_an_error() {
     let image = Image::rgb8(header(), 4, 4).encode().expect("encode");
-    assert!(matches!(
-        Header::decode(&image),
-        Err(DecodeError::Trailing { .. })
-    ));
+    assert!(matches!(Header::decode(&image), Err(DecodeError::Trailing { .. })));
     let header_bytes = header().encode().expect("encode");
-    assert!(matches!(
-        Image::decode(&header_bytes),
-        Err(DecodeError::Cdr { .. })
-    ));
+    assert!(matches!(Image::decode(&header_bytes), Err(DecodeError::Cdr { .. })));
 }
 
 #[test]
 fn short_and_foreign_encapsulations_are_errors() {
-    assert!(matches!(
-        Header::decode(&[0, 1]),
-        Err(DecodeError::TooShort { len: 2, .. })
-    ));
+    assert!(matches!(Header::decode(&[0, 1]), Err(DecodeError::TooShort { len: 2, .. })));
     let err = Header::decode(&[0, 7, 0, 0, 0, 0]).expect_err("PL_CDR2 is not supported");
     assert!(err.to_string().contains("std_msgs/msg/Header"), "{err}");
 }
@@ -165,10 +126,9 @@ fn definitions_name_their_dependencies_as_ros2msg_does() {
     let definition = JointTrajectory::DEFINITION;
     assert!(definition.contains("\nMSG: trajectory_msgs/JointTrajectoryPoint\n"));
     assert!(definition.contains("\nMSG: builtin_interfaces/Duration\n"));
-    let json = (type_info(Header::TYPE_NAME).expect("known").decode_json)(
-        &header().encode().expect("encode"),
-    )
-    .expect("decode");
+    let json =
+        (type_info(Header::TYPE_NAME).expect("known").decode_json)(&header().encode().expect("encode"))
+            .expect("decode");
     assert_eq!(json["frame_id"], "CameraBottom_optical_frame");
 }
 
@@ -211,4 +171,16 @@ proptest! {
         bytes.truncate(cut.index(bytes.len()));
         decode_any(&bytes);
     }
+}
+
+#[test]
+fn encoding_into_a_buffer_matches_encode() {
+    let mut image = Image::rgb8(header(), 32, 24);
+    image.data[5] = 9;
+    let bytes = image.encode().expect("encode");
+    assert_eq!(image.encoded_len().expect("length"), bytes.len());
+    let mut out = vec![0xee; bytes.len()];
+    image.encode_into(&mut out).expect("encode into");
+    assert_eq!(out, bytes);
+    assert!(image.encode_into(&mut out[..10]).is_err(), "too small a buffer is an error");
 }

@@ -23,12 +23,7 @@ pub enum EchoError {
     #[error("node {node}: input {input:?} has no output of the same name to relay to")]
     Unpaired { node: String, input: String },
     #[error("node {node}: input {input:?} is {input_type} but its output is {output_type}")]
-    TypeMismatch {
-        node: String,
-        input: String,
-        input_type: String,
-        output_type: String,
-    },
+    TypeMismatch { node: String, input: String, input_type: String, output_type: String },
     #[error("unknown message type {0:?}")]
     UnknownType(String),
     #[error(transparent)]
@@ -47,10 +42,10 @@ pub fn paired_ports(spec: &NodeSpec) -> Result<Vec<(String, String)>, EchoError>
     spec.inputs
         .iter()
         .map(|(name, input)| {
-            let output = spec.outputs.get(name).ok_or_else(|| EchoError::Unpaired {
-                node: spec.id.clone(),
-                input: name.clone(),
-            })?;
+            let output = spec
+                .outputs
+                .get(name)
+                .ok_or_else(|| EchoError::Unpaired { node: spec.id.clone(), input: name.clone() })?;
             if output.msg_type != input.msg_type {
                 return Err(EchoError::TypeMismatch {
                     node: spec.id.clone(),
@@ -72,13 +67,7 @@ pub fn run(ctx: &Context) -> Result<(), EchoError> {
     let ports = paired_ports(ctx.spec())?;
     let relays = ports
         .iter()
-        .map(|(name, msg_type)| {
-            Ok((
-                ctx.raw_input(name)?,
-                ctx.raw_output(name)?,
-                msg_type.as_str(),
-            ))
-        })
+        .map(|(name, msg_type)| Ok((ctx.raw_input(name)?, ctx.raw_output(name)?, msg_type.as_str())))
         .collect::<Result<Vec<_>, EchoError>>()?;
     std::thread::scope(|scope| {
         let handles: Vec<_> = relays
@@ -87,11 +76,9 @@ pub fn run(ctx: &Context) -> Result<(), EchoError> {
                 scope.spawn(|| relay(ctx, input, output, msg_type, &relayed, limit))
             })
             .collect();
-        handles.into_iter().try_for_each(|handle| {
-            handle
-                .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-        })
+        handles
+            .into_iter()
+            .try_for_each(|handle| handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
     })
 }
 
@@ -103,8 +90,7 @@ fn relay(
     relayed: &AtomicU64,
     limit: Option<u64>,
 ) -> Result<(), EchoError> {
-    let done =
-        || ctx.should_stop() || limit.is_some_and(|limit| relayed.load(Ordering::Relaxed) >= limit);
+    let done = || ctx.should_stop() || limit.is_some_and(|limit| relayed.load(Ordering::Relaxed) >= limit);
     while !done() {
         let sample = match input.recv_timeout(POLL_INTERVAL) {
             Ok(Some(sample)) => sample,

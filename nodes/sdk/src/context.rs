@@ -43,33 +43,22 @@ impl Context {
     pub fn param_or<T: DeserializeOwned>(&self, name: &str, default: T) -> Result<T, NodeError> {
         match self.spec.params.get(name) {
             None => Ok(default),
-            Some(value) => {
-                serde_json::from_value(value.clone()).map_err(|source| NodeError::Param {
-                    node: self.spec.id.clone(),
-                    param: name.to_string(),
-                    source,
-                })
-            }
+            Some(value) => serde_json::from_value(value.clone()).map_err(|source| NodeError::Param {
+                node: self.spec.id.clone(),
+                param: name.to_string(),
+                source,
+            }),
         }
     }
 
     /// Fails on parameters the node does not know, so a typo is never silently ignored.
     pub fn accept_params(&self, known: &[&str]) -> Result<(), NodeError> {
-        let unknown: Vec<String> = self
-            .spec
-            .params
-            .keys()
-            .filter(|key| !known.contains(&key.as_str()))
-            .cloned()
-            .collect();
+        let unknown: Vec<String> =
+            self.spec.params.keys().filter(|key| !known.contains(&key.as_str())).cloned().collect();
         if unknown.is_empty() {
             return Ok(());
         }
-        Err(NodeError::UnknownParams {
-            node: self.spec.id.clone(),
-            unknown,
-            known: known.join(", "),
-        })
+        Err(NodeError::UnknownParams { node: self.spec.id.clone(), unknown, known: known.join(", ") })
     }
 
     pub fn input<T: Message>(&self, name: &str) -> Result<Subscriber<T>, NodeError> {
@@ -126,13 +115,5 @@ impl Context {
 
 /// iceoryx2 node names allow a restricted alphabet; node ids are mapped onto it.
 fn iceoryx_node_name(id: &str) -> String {
-    id.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    id.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect()
 }

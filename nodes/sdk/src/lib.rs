@@ -41,9 +41,7 @@ pub fn spec_path(args: &[String]) -> Result<PathBuf, NodeError> {
             return Ok(PathBuf::from(path));
         }
     }
-    Err(NodeError::Usage(
-        "a node program needs --spec <node-spec.json>".into(),
-    ))
+    Err(NodeError::Usage("a node program needs --spec <node-spec.json>".into()))
 }
 
 /// SIGINT and SIGTERM set the returned flag; a second one ends the process at once.
@@ -51,11 +49,9 @@ pub fn stop_on_signals() -> Result<Arc<AtomicBool>, NodeError> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let stop = Arc::new(AtomicBool::new(false));
     for signal in [SIGINT, SIGTERM] {
-        let registered =
-            signal_hook::flag::register_conditional_shutdown(signal, 1, Arc::clone(&stop))
-                .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&stop)));
-        registered
-            .map_err(|err| NodeError::Usage(format!("cannot install signal handler: {err}")))?;
+        let registered = signal_hook::flag::register_conditional_shutdown(signal, 1, Arc::clone(&stop))
+            .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&stop)));
+        registered.map_err(|err| NodeError::Usage(format!("cannot install signal handler: {err}")))?;
     }
     Ok(stop)
 }

@@ -37,8 +37,6 @@ pub fn init(node_id: &str) {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .with_ansi(false)
-        .event_format(NodePrefix {
-            id: node_id.to_string(),
-        })
+        .event_format(NodePrefix { id: node_id.to_string() })
         .try_init();
 }

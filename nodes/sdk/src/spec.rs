@@ -2,9 +2,7 @@
 //! outputs and bus settings. It arrives as a JSON file named on the command line
 //! (`--spec <file>`), never through environment variables, so a node can be run by hand.
 
-use graspflow_transport::{
-    default_max_payload_bytes, Backend, BusConfig, QueuePolicy, TopicConfig,
-};
+use graspflow_transport::{default_max_payload_bytes, Backend, BusConfig, QueuePolicy, TopicConfig};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -52,35 +50,23 @@ impl PortSpec {
     }
 
     pub fn topic_config(&self) -> TopicConfig {
-        TopicConfig::new(self.topic.clone(), self.backend)
-            .with_max_payload_bytes(self.max_payload_bytes)
+        TopicConfig::new(self.topic.clone(), self.backend).with_max_payload_bytes(self.max_payload_bytes)
     }
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
     #[error("cannot read node spec {path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+    Read { path: String, source: std::io::Error },
     #[error("node spec {path}: {source}")]
-    Parse {
-        path: String,
-        source: serde_json::Error,
-    },
+    Parse { path: String, source: serde_json::Error },
 }
 
 impl NodeSpec {
     pub fn load(path: &Path) -> Result<Self, SpecError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
-            path: shown.clone(),
-            source,
-        })?;
-        serde_json::from_str(&text).map_err(|source| SpecError::Parse {
-            path: shown,
-            source,
-        })
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SpecError::Read { path: shown.clone(), source })?;
+        serde_json::from_str(&text).map_err(|source| SpecError::Parse { path: shown, source })
     }
 }

@@ -30,12 +30,7 @@ impl std::fmt::Debug for Bus {
 impl Bus {
     /// `node_name` names this process on iceoryx2 (letters, digits, `_` and `-`).
     pub fn new(node_name: impl Into<String>, config: BusConfig) -> Self {
-        Self {
-            node_name: node_name.into(),
-            config,
-            zenoh: Mutex::new(None),
-            iceoryx2: Mutex::new(None),
-        }
+        Self { node_name: node_name.into(), config, zenoh: Mutex::new(None), iceoryx2: Mutex::new(None) }
     }
 
     pub fn config(&self) -> &BusConfig {
@@ -62,12 +57,8 @@ impl Bus {
         Ok(node)
     }
 
-    pub fn publisher<T: Message>(
-        &self,
-        topic: &TopicConfig,
-    ) -> Result<Publisher<T>, PublisherCreateError> {
-        self.raw_publisher(topic, T::type_hash())
-            .map(Publisher::new)
+    pub fn publisher<T: Message>(&self, topic: &TopicConfig) -> Result<Publisher<T>, PublisherCreateError> {
+        self.raw_publisher(topic, T::type_hash()).map(Publisher::new)
     }
 
     /// A publisher of payloads already encoded as the type whose hash is `type_hash`.
@@ -82,15 +73,12 @@ impl Bus {
             backend: topic.backend,
             source,
         };
-        let port = |reason| PublisherCreateError::Port {
-            topic: topic.name.clone(),
-            backend: topic.backend,
-            reason,
-        };
+        let port =
+            |reason| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, reason };
         let link = match topic.backend {
-            Backend::Zenoh => PubLink::Zenoh(
-                zenoh_link::publisher(&self.zenoh().map_err(start)?, &address).map_err(port)?,
-            ),
+            Backend::Zenoh => {
+                PubLink::Zenoh(zenoh_link::publisher(&self.zenoh().map_err(start)?, &address).map_err(port)?)
+            }
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
                 let publisher = IoxPublisher::create(&node, &address, &self.config.iceoryx2);
@@ -129,17 +117,10 @@ impl Bus {
             Backend::Zenoh => {
                 let session = self.zenoh().map_err(start)?;
                 let inbox = Arc::new(Inbox::new(policy.depth()));
-                let subscriber = zenoh_link::subscriber(
-                    &session,
-                    &address,
-                    Arc::clone(&inbox),
-                    topic.max_payload_bytes,
-                )
-                .map_err(port)?;
-                SubLink::Zenoh {
-                    inbox,
-                    _subscriber: subscriber,
-                }
+                let subscriber =
+                    zenoh_link::subscriber(&session, &address, Arc::clone(&inbox), topic.max_payload_bytes)
+                        .map_err(port)?;
+                SubLink::Zenoh { inbox, _subscriber: subscriber }
             }
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
@@ -148,8 +129,7 @@ impl Bus {
                     QueuePolicy::KeepLatest => 2,
                     QueuePolicy::Queue(depth) => depth,
                 };
-                let subscriber =
-                    IoxSubscriber::create(&node, &address, &self.config.iceoryx2, depth);
+                let subscriber = IoxSubscriber::create(&node, &address, &self.config.iceoryx2, depth);
                 SubLink::Iceoryx2(Box::new(subscriber.map_err(port)?))
             }
         };

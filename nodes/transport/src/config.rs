@@ -58,12 +58,7 @@ pub struct ZenohConfig {
 
 impl Default for ZenohConfig {
     fn default() -> Self {
-        Self {
-            mode: ZenohMode::Peer,
-            listen: vec![],
-            connect: vec![],
-            multicast_scouting: true,
-        }
+        Self { mode: ZenohMode::Peer, listen: vec![], connect: vec![], multicast_scouting: true }
     }
 }
 
@@ -100,12 +95,7 @@ pub struct Iceoryx2Config {
 
 impl Default for Iceoryx2Config {
     fn default() -> Self {
-        Self {
-            max_publishers: 4,
-            max_subscribers: 8,
-            max_queue_depth: 32,
-            max_nodes: 32,
-        }
+        Self { max_publishers: 4, max_subscribers: 8, max_queue_depth: 32, max_nodes: 32 }
     }
 }
 
@@ -123,11 +113,7 @@ pub struct TopicConfig {
 
 impl TopicConfig {
     pub fn new(name: impl Into<String>, backend: Backend) -> Self {
-        Self {
-            name: name.into(),
-            backend,
-            max_payload_bytes: default_max_payload_bytes(),
-        }
+        Self { name: name.into(), backend, max_payload_bytes: default_max_payload_bytes() }
     }
 
     pub fn with_max_payload_bytes(mut self, max_payload_bytes: usize) -> Self {

@@ -22,11 +22,7 @@ pub enum PublisherCreateError {
         source: BackendStartError,
     },
     #[error("publisher of topic {topic} ({backend}): {reason}")]
-    Port {
-        topic: String,
-        backend: Backend,
-        reason: String,
-    },
+    Port { topic: String, backend: Backend, reason: String },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -39,11 +35,7 @@ pub enum SubscriberCreateError {
         source: BackendStartError,
     },
     #[error("subscriber of topic {topic} ({backend}): {reason}")]
-    Port {
-        topic: String,
-        backend: Backend,
-        reason: String,
-    },
+    Port { topic: String, backend: Backend, reason: String },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -56,31 +48,19 @@ pub enum PublishError {
         source: graspflow_schemas::EncodeError,
     },
     #[error("topic {topic} ({backend}): payload of {len} bytes exceeds the topic's limit of {max} bytes")]
-    Oversized {
-        topic: String,
-        backend: Backend,
-        len: usize,
-        max: usize,
-    },
+    Oversized { topic: String, backend: Backend, len: usize, max: usize },
     #[error("topic {topic} ({backend}): send failed: {reason}")]
-    Send {
-        topic: String,
-        backend: Backend,
-        reason: String,
-    },
+    Send { topic: String, backend: Backend, reason: String },
 }
 
 /// A sample that could not be taken. The subscriber stays usable: the next call goes on with
 /// the next sample, and every error is also counted in [`crate::SubscriberStats`].
 #[derive(Debug, thiserror::Error)]
 pub enum ReceiveError {
-    #[error("topic {topic} ({backend}): expected {expected}, got a sample of another type (type hash {got:016x})")]
-    WrongType {
-        topic: String,
-        backend: Backend,
-        expected: &'static str,
-        got: u64,
-    },
+    #[error(
+        "topic {topic} ({backend}): expected {expected}, got a sample of another type (type hash {got:016x})"
+    )]
+    WrongType { topic: String, backend: Backend, expected: &'static str, got: u64 },
     #[error("topic {topic} ({backend}): {source}")]
     Malformed {
         topic: String,
@@ -88,21 +68,10 @@ pub enum ReceiveError {
         #[source]
         source: graspflow_schemas::DecodeError,
     },
-    #[error(
-        "topic {topic} ({backend}): sample without a graspflow wire header (foreign publisher?)"
-    )]
+    #[error("topic {topic} ({backend}): sample without a graspflow wire header (foreign publisher?)")]
     MissingHeader { topic: String, backend: Backend },
     #[error("topic {topic} ({backend}): payload of {len} bytes exceeds the topic's limit of {max} bytes")]
-    Oversized {
-        topic: String,
-        backend: Backend,
-        len: usize,
-        max: usize,
-    },
+    Oversized { topic: String, backend: Backend, len: usize, max: usize },
     #[error("topic {topic} ({backend}): receive failed: {reason}")]
-    Backend {
-        topic: String,
-        backend: Backend,
-        reason: String,
-    },
+    Backend { topic: String, backend: Backend, reason: String },
 }

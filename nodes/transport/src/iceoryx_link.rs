@@ -12,9 +12,10 @@ use iceoryx2::service::ipc_threadsafe::Service as Svc;
 use std::time::Duration;
 
 pub(crate) type IoxNode = Node<Svc>;
-type PubSub =
-    iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, [u8], WireHeader>;
+type PubSub = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, [u8], WireHeader>;
 type Event = iceoryx2::service::port_factory::event::PortFactory<Svc>;
+/// A received sample, still in shared memory until dropped.
+pub(crate) type IoxSample = iceoryx2::sample::Sample<Svc, [u8], WireHeader>;
 
 /// Starting size of a publisher's shared-memory samples; larger payloads make it reallocate.
 const INITIAL_SLICE_BYTES: usize = 4096;
@@ -44,12 +45,8 @@ impl std::fmt::Debug for IoxSubscriber {
 
 /// Creates this process's iceoryx2 node and removes what dead processes left behind.
 pub(crate) fn open_node(name: &str) -> Result<IoxNode, BackendStartError> {
-    let start_error = |reason: String| BackendStartError {
-        backend: Backend::Iceoryx2,
-        reason,
-    };
-    let node_name =
-        NodeName::new(name).map_err(|err| start_error(format!("node name {name:?}: {err:?}")))?;
+    let start_error = |reason: String| BackendStartError { backend: Backend::Iceoryx2, reason };
+    let node_name = NodeName::new(name).map_err(|err| start_error(format!("node name {name:?}: {err:?}")))?;
     let node = NodeBuilder::new()
         .name(&node_name)
         // Capacities come from our own configuration, not from iceoryx2's config files.
@@ -112,27 +109,33 @@ impl IoxPublisher {
             .notifier_builder()
             .create()
             .map_err(|err| format!("creating notifier: {err:?}"))?;
-        Ok(Self {
-            publisher,
-            notifier,
-            service,
-        })
+        Ok(Self { publisher, notifier, service })
     }
 
     pub fn send(&self, header: WireHeader, payload: &[u8]) -> Result<(), String> {
-        let mut sample = self
-            .publisher
-            .loan_slice_uninit(payload.len())
-            .map_err(|err| format!("loan: {err:?}"))?;
+        let mut sample =
+            self.publisher.loan_slice_uninit(payload.len()).map_err(|err| format!("loan: {err:?}"))?;
         *sample.user_header_mut() = header;
-        sample
-            .write_from_slice(payload)
-            .send()
-            .map_err(|err| format!("send: {err:?}"))?;
-        self.notifier
-            .notify()
-            .map_err(|err| format!("notify: {err:?}"))?;
-        Ok(())
+        sample.write_from_slice(payload).send().map_err(|err| format!("send: {err:?}"))?;
+        self.notify()
+    }
+
+    /// Sends `len` bytes that `fill` writes straight into shared memory.
+    pub fn send_with(
+        &self,
+        header: WireHeader,
+        len: usize,
+        fill: &mut dyn FnMut(&mut [u8]) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let mut sample = self.publisher.loan_slice(len).map_err(|err| format!("loan: {err:?}"))?;
+        *sample.user_header_mut() = header;
+        fill(sample.payload_mut())?;
+        sample.send().map_err(|err| format!("send: {err:?}"))?;
+        self.notify()
+    }
+
+    fn notify(&self) -> Result<(), String> {
+        self.notifier.notify().map(|_| ()).map_err(|err| format!("notify: {err:?}"))
     }
 
     pub fn has_subscribers(&self) -> bool {
@@ -141,12 +144,7 @@ impl IoxPublisher {
 }
 
 impl IoxSubscriber {
-    pub fn create(
-        node: &IoxNode,
-        name: &str,
-        config: &Iceoryx2Config,
-        depth: usize,
-    ) -> Result<Self, String> {
+    pub fn create(node: &IoxNode, name: &str, config: &Iceoryx2Config, depth: usize) -> Result<Self, String> {
         let subscriber = pubsub(node, name, config)?
             .subscriber_builder()
             .buffer_size(depth.min(config.max_queue_depth))
@@ -156,26 +154,16 @@ impl IoxSubscriber {
             .listener_builder()
             .create()
             .map_err(|err| format!("creating listener: {err:?}"))?;
-        Ok(Self {
-            subscriber,
-            listener,
-        })
+        Ok(Self { subscriber, listener })
     }
 
-    /// The oldest waiting sample, copied out of shared memory.
-    pub fn try_take(&self) -> Result<Option<(WireHeader, Vec<u8>)>, String> {
-        let sample = self
-            .subscriber
-            .receive()
-            .map_err(|err| format!("{err:?}"))?;
-        Ok(sample.map(|sample| (*sample.user_header(), sample.payload().to_vec())))
+    /// The oldest waiting sample, left in shared memory.
+    pub fn try_borrow(&self) -> Result<Option<IoxSample>, String> {
+        self.subscriber.receive().map_err(|err| format!("{err:?}"))
     }
 
     /// Sleeps until a publisher signals a new sample or `timeout` passes.
     pub fn wait(&self, timeout: Duration) -> Result<(), String> {
-        self.listener
-            .timed_wait(|_| {}, timeout)
-            .map(|_| ())
-            .map_err(|err| format!("wait: {err:?}"))
+        self.listener.timed_wait(|_| {}, timeout).map(|_| ()).map_err(|err| format!("wait: {err:?}"))
     }
 }

@@ -9,14 +9,8 @@ use std::time::Instant;
 /// What arrived: a payload with its wire header bytes, or only the size of one too large to keep.
 #[derive(Debug)]
 pub(crate) enum Delivery {
-    Sample {
-        header: Option<Vec<u8>>,
-        payload: Vec<u8>,
-    },
-    Oversized {
-        header: Option<Vec<u8>>,
-        len: usize,
-    },
+    Sample { header: Option<Vec<u8>>, payload: Vec<u8> },
+    Oversized { header: Option<Vec<u8>>, len: usize },
 }
 
 #[derive(Debug)]
@@ -28,11 +22,7 @@ pub(crate) struct Inbox {
 
 impl Inbox {
     pub fn new(depth: usize) -> Self {
-        Self {
-            queue: Mutex::new(VecDeque::with_capacity(depth)),
-            ready: Condvar::new(),
-            depth,
-        }
+        Self { queue: Mutex::new(VecDeque::with_capacity(depth)), ready: Condvar::new(), depth }
     }
 
     pub fn push(&self, delivery: Delivery) {
@@ -53,11 +43,7 @@ impl Inbox {
                 return Some(delivery);
             }
             let timeout = deadline.checked_duration_since(Instant::now())?;
-            queue = self
-                .ready
-                .wait_timeout(queue, timeout)
-                .unwrap_or_else(PoisonError::into_inner)
-                .0;
+            queue = self.ready.wait_timeout(queue, timeout).unwrap_or_else(PoisonError::into_inner).0;
         }
     }
 }

@@ -28,12 +28,10 @@ mod zenoh_link;
 
 pub use bus::Bus;
 pub use config::{
-    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, QueuePolicy, TopicConfig,
-    ZenohConfig, ZenohMode,
+    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, QueuePolicy, TopicConfig, ZenohConfig,
+    ZenohMode,
 };
-pub use error::{
-    BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError,
-};
+pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
 pub use publisher::{Publisher, RawPublisher};
 pub use stats::SubscriberStats;
 pub use subscriber::{RawSample, RawSubscriber, Subscriber};

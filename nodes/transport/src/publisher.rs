@@ -27,13 +27,7 @@ pub struct RawPublisher {
 
 impl RawPublisher {
     pub(crate) fn new(topic: TopicConfig, type_hash: u64, link: PubLink) -> Self {
-        Self {
-            topic,
-            type_hash,
-            publisher_id: new_publisher_id(),
-            next_seq: AtomicU64::new(0),
-            link,
-        }
+        Self { topic, type_hash, publisher_id: new_publisher_id(), next_seq: AtomicU64::new(0), link }
     }
 
     pub fn topic(&self) -> &str {
@@ -46,30 +40,59 @@ impl RawPublisher {
 
     /// Sends one CDR payload, stamped with this publisher's type hash and next sequence number.
     pub fn publish_bytes(&self, payload: Vec<u8>) -> Result<(), PublishError> {
-        let max = self.topic.max_payload_bytes;
-        if payload.len() > max {
-            return Err(PublishError::Oversized {
-                topic: self.topic.name.clone(),
-                backend: self.backend(),
-                len: payload.len(),
-                max,
-            });
-        }
-        let seq = self.next_seq.fetch_add(1, Ordering::Relaxed);
-        let header = WireHeader {
-            type_hash: self.type_hash,
-            publisher_id: self.publisher_id,
-            seq,
-        };
+        let header = self.next_header(payload.len())?;
         let sent = match &self.link {
             PubLink::Zenoh(publisher) => zenoh_link::put(publisher, payload, &header.to_bytes()),
             PubLink::Iceoryx2(publisher) => publisher.send(header, &payload),
         };
-        sent.map_err(|reason| PublishError::Send {
-            topic: self.topic.name.clone(),
-            backend: self.backend(),
-            reason,
-        })
+        sent.map_err(|reason| self.send_error(reason))
+    }
+
+    /// Sends a borrowed payload: on iceoryx2 one copy into shared memory, on zenoh into a buffer.
+    pub fn publish_slice(&self, payload: &[u8]) -> Result<(), PublishError> {
+        match &self.link {
+            PubLink::Zenoh(_) => self.publish_bytes(payload.to_vec()),
+            PubLink::Iceoryx2(publisher) => {
+                let header = self.next_header(payload.len())?;
+                publisher.send(header, payload).map_err(|reason| self.send_error(reason))
+            }
+        }
+    }
+
+    /// Sends `len` bytes written by `fill`: on iceoryx2 straight into shared memory, with no
+    /// copy in between.
+    pub fn publish_with(
+        &self,
+        len: usize,
+        fill: &mut dyn FnMut(&mut [u8]) -> Result<(), String>,
+    ) -> Result<(), PublishError> {
+        let header = self.next_header(len)?;
+        let sent = match &self.link {
+            PubLink::Iceoryx2(publisher) => publisher.send_with(header, len, fill),
+            PubLink::Zenoh(publisher) => {
+                let mut payload = vec![0; len];
+                fill(&mut payload).and_then(|()| zenoh_link::put(publisher, payload, &header.to_bytes()))
+            }
+        };
+        sent.map_err(|reason| self.send_error(reason))
+    }
+
+    fn next_header(&self, len: usize) -> Result<WireHeader, PublishError> {
+        let max = self.topic.max_payload_bytes;
+        if len > max {
+            return Err(PublishError::Oversized {
+                topic: self.topic.name.clone(),
+                backend: self.backend(),
+                len,
+                max,
+            });
+        }
+        let seq = self.next_seq.fetch_add(1, Ordering::Relaxed);
+        Ok(WireHeader { type_hash: self.type_hash, publisher_id: self.publisher_id, seq })
+    }
+
+    fn send_error(&self, reason: String) -> PublishError {
+        PublishError::Send { topic: self.topic.name.clone(), backend: self.backend(), reason }
     }
 
     /// Whether any subscriber is connected now (discovery takes a moment after a subscriber starts).
@@ -95,19 +118,21 @@ pub struct Publisher<T> {
 
 impl<T: Message> Publisher<T> {
     pub(crate) fn new(raw: RawPublisher) -> Self {
-        Self {
-            raw,
-            _type: PhantomData,
-        }
+        Self { raw, _type: PhantomData }
     }
 
+    /// Encodes `message`; on iceoryx2 straight into shared memory.
     pub fn publish(&self, message: &T) -> Result<(), PublishError> {
-        let payload = message.encode().map_err(|source| PublishError::Encode {
+        let encode_error = |source| PublishError::Encode {
             topic: self.raw.topic.name.clone(),
             backend: self.raw.backend(),
             source,
-        })?;
-        self.raw.publish_bytes(payload)
+        };
+        if let PubLink::Zenoh(_) = self.raw.link {
+            return self.raw.publish_bytes(message.encode().map_err(encode_error)?);
+        }
+        let len = message.encoded_len().map_err(encode_error)?;
+        self.raw.publish_with(len, &mut |out| message.encode_into(out).map_err(|err| err.to_string()))
     }
 
     pub fn raw(&self) -> &RawPublisher {

@@ -2,7 +2,7 @@
 
 use crate::config::{Backend, QueuePolicy, TopicConfig};
 use crate::error::ReceiveError;
-use crate::iceoryx_link::IoxSubscriber;
+use crate::iceoryx_link::{IoxSample, IoxSubscriber};
 use crate::inbox::{Delivery, Inbox};
 use crate::stats::{Counters, SubscriberStats};
 use crate::wire::WireHeader;
@@ -14,10 +14,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 pub(crate) enum SubLink {
-    Zenoh {
-        inbox: Arc<Inbox>,
-        _subscriber: ZenohSubscriber,
-    },
+    Zenoh { inbox: Arc<Inbox>, _subscriber: ZenohSubscriber },
     Iceoryx2(Box<IoxSubscriber>),
 }
 
@@ -48,13 +45,7 @@ impl std::fmt::Debug for RawSubscriber {
 
 impl RawSubscriber {
     pub(crate) fn new(topic: TopicConfig, policy: QueuePolicy, link: SubLink) -> Self {
-        Self {
-            topic,
-            policy,
-            link,
-            counters: Arc::default(),
-            last_seq: HashMap::new(),
-        }
+        Self { topic, policy, link, counters: Arc::default(), last_seq: HashMap::new() }
     }
 
     pub fn topic(&self) -> &str {
@@ -80,40 +71,46 @@ impl RawSubscriber {
     }
 
     fn recv_until(&mut self, deadline: Instant) -> Result<Option<RawSample>, ReceiveError> {
-        let Some(mut delivery) = self.next_delivery(deadline)? else {
-            return Ok(None);
-        };
+        let Some(arrival) = self.take(deadline)? else { return Ok(None) };
+        let header = self.admit(&arrival)?;
+        Ok(Some(RawSample { header, payload: arrival.into_payload() }))
+    }
+
+    /// Hands the next sample's payload to `read` where it lies: on iceoryx2, in shared memory,
+    /// so nothing is copied. Waits up to `timeout`; `Ok(None)` when none came.
+    pub fn recv_with<R>(
+        &mut self,
+        timeout: Duration,
+        read: impl FnOnce(&WireHeader, &[u8]) -> R,
+    ) -> Result<Option<R>, ReceiveError> {
+        let Some(arrival) = self.take(Instant::now() + timeout)? else { return Ok(None) };
+        let header = self.admit(&arrival)?;
+        Ok(Some(read(&header, arrival.payload())))
+    }
+
+    /// The next arrival; under [`QueuePolicy::KeepLatest`], the newest of those waiting.
+    fn take(&self, deadline: Instant) -> Result<Option<Arrival>, ReceiveError> {
+        let Some(mut arrival) = self.next_arrival(deadline)? else { return Ok(None) };
         if self.policy == QueuePolicy::KeepLatest {
-            while let Some(newer) = self.next_delivery(Instant::now())? {
-                delivery = newer;
+            while let Some(newer) = self.next_arrival(Instant::now())? {
+                arrival = newer;
             }
         }
-        self.check(delivery).map(Some)
+        Ok(Some(arrival))
     }
 
-    fn next_delivery(&self, deadline: Instant) -> Result<Option<Delivery>, ReceiveError> {
+    fn next_arrival(&self, deadline: Instant) -> Result<Option<Arrival>, ReceiveError> {
         match &self.link {
-            SubLink::Zenoh { inbox, .. } => Ok(inbox.pop_until(deadline)),
-            SubLink::Iceoryx2(subscriber) => {
-                next_iceoryx(subscriber, deadline).map_err(|reason| ReceiveError::Backend {
-                    topic: self.topic.name.clone(),
-                    backend: self.backend(),
-                    reason,
-                })
-            }
+            SubLink::Zenoh { inbox, .. } => Ok(inbox.pop_until(deadline).map(Arrival::Owned)),
+            SubLink::Iceoryx2(subscriber) => next_iceoryx(subscriber, deadline).map_err(|reason| {
+                ReceiveError::Backend { topic: self.topic.name.clone(), backend: self.backend(), reason }
+            }),
         }
     }
 
-    /// Turns a delivery into a sample, or into the error it is, counting either way.
-    fn check(&mut self, delivery: Delivery) -> Result<RawSample, ReceiveError> {
-        let (header_bytes, payload, len) = match delivery {
-            Delivery::Sample { header, payload } => {
-                let len = payload.len();
-                (header, Some(payload), len)
-            }
-            Delivery::Oversized { header, len } => (header, None, len),
-        };
-        let Some(header) = header_bytes.as_deref().and_then(WireHeader::from_bytes) else {
+    /// Checks an arrival's header and size, counting what it is; the header if it may pass.
+    fn admit(&mut self, arrival: &Arrival) -> Result<WireHeader, ReceiveError> {
+        let Some(header) = arrival.header() else {
             Counters::add(&self.counters.wrong_type, 1);
             return Err(ReceiveError::MissingHeader {
                 topic: self.topic.name.clone(),
@@ -121,22 +118,18 @@ impl RawSubscriber {
             });
         };
         self.count_gap(&header);
-        let max = self.topic.max_payload_bytes;
-        match payload {
-            Some(payload) if len <= max => {
-                Counters::add(&self.counters.received, 1);
-                Ok(RawSample { header, payload })
-            }
-            _ => {
-                Counters::add(&self.counters.oversized, 1);
-                Err(ReceiveError::Oversized {
-                    topic: self.topic.name.clone(),
-                    backend: self.backend(),
-                    len,
-                    max,
-                })
-            }
+        let (len, max) = (arrival.len(), self.topic.max_payload_bytes);
+        if len > max || arrival.is_dropped() {
+            Counters::add(&self.counters.oversized, 1);
+            return Err(ReceiveError::Oversized {
+                topic: self.topic.name.clone(),
+                backend: self.backend(),
+                len,
+                max,
+            });
         }
+        Counters::add(&self.counters.received, 1);
+        Ok(header)
     }
 
     fn count_gap(&mut self, header: &WireHeader) {
@@ -157,16 +150,76 @@ impl RawSubscriber {
     }
 }
 
-fn next_iceoryx(subscriber: &IoxSubscriber, deadline: Instant) -> Result<Option<Delivery>, String> {
+fn next_iceoryx(subscriber: &IoxSubscriber, deadline: Instant) -> Result<Option<Arrival>, String> {
     loop {
-        if let Some((header, payload)) = subscriber.try_take()? {
-            let header = Some(header.to_bytes().to_vec());
-            return Ok(Some(Delivery::Sample { header, payload }));
+        if let Some(sample) = subscriber.try_borrow()? {
+            return Ok(Some(Arrival::Shared(sample)));
         }
         match deadline.checked_duration_since(Instant::now()) {
             Some(remaining) if !remaining.is_zero() => subscriber.wait(remaining)?,
             _ => return Ok(None),
         }
+    }
+}
+
+/// A sample as it arrived: copied out of zenoh, or still in iceoryx2's shared memory.
+enum Arrival {
+    Owned(Delivery),
+    Shared(IoxSample),
+}
+
+impl Arrival {
+    fn header(&self) -> Option<WireHeader> {
+        match self {
+            Arrival::Owned(Delivery::Sample { header, .. } | Delivery::Oversized { header, .. }) => {
+                header.as_deref().and_then(WireHeader::from_bytes)
+            }
+            Arrival::Shared(sample) => Some(*sample.user_header()),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Arrival::Owned(Delivery::Sample { payload, .. }) => payload.len(),
+            Arrival::Owned(Delivery::Oversized { len, .. }) => *len,
+            Arrival::Shared(sample) => sample.payload().len(),
+        }
+    }
+
+    /// True when the payload was too large to keep and only its size is known.
+    fn is_dropped(&self) -> bool {
+        matches!(self, Arrival::Owned(Delivery::Oversized { .. }))
+    }
+
+    fn payload(&self) -> &[u8] {
+        match self {
+            Arrival::Owned(Delivery::Sample { payload, .. }) => payload,
+            Arrival::Owned(Delivery::Oversized { .. }) => &[],
+            Arrival::Shared(sample) => sample.payload(),
+        }
+    }
+
+    fn into_payload(self) -> Vec<u8> {
+        match self {
+            Arrival::Owned(Delivery::Sample { payload, .. }) => payload,
+            other => other.payload().to_vec(),
+        }
+    }
+}
+
+enum Decoded<T> {
+    Message(T),
+    WrongType(u64),
+    Malformed(graspflow_schemas::DecodeError),
+}
+
+fn decode<T: Message>(header: &WireHeader, payload: &[u8]) -> Decoded<T> {
+    if header.type_hash != T::type_hash() {
+        return Decoded::WrongType(header.type_hash);
+    }
+    match T::decode(payload) {
+        Ok(message) => Decoded::Message(message),
+        Err(source) => Decoded::Malformed(source),
     }
 }
 
@@ -179,43 +232,34 @@ pub struct Subscriber<T> {
 
 impl<T: Message> Subscriber<T> {
     pub(crate) fn new(raw: RawSubscriber) -> Self {
-        Self {
-            raw,
-            _type: PhantomData,
-        }
+        Self { raw, _type: PhantomData }
     }
 
     /// The next message, waiting up to `timeout`; `Ok(None)` when none came. A bad sample is
-    /// an error for this call only: the next call goes on with the next sample.
+    /// an error for this call only: the next call goes on with the next sample. On iceoryx2
+    /// the message is decoded straight from shared memory.
     pub fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<T>, ReceiveError> {
-        let sample = self.raw.recv_timeout(timeout)?;
-        sample.map(|sample| self.decode(sample)).transpose()
+        let decoded = self.raw.recv_with(timeout, decode::<T>)?;
+        decoded.map(|outcome| self.admit(outcome)).transpose()
     }
 
     pub fn try_recv(&mut self) -> Result<Option<T>, ReceiveError> {
-        let sample = self.raw.try_recv()?;
-        sample.map(|sample| self.decode(sample)).transpose()
+        self.recv_timeout(Duration::ZERO)
     }
 
-    fn decode(&self, sample: RawSample) -> Result<T, ReceiveError> {
-        let topic = || self.raw.topic.name.clone();
-        if sample.header.type_hash != T::type_hash() {
-            self.raw.count_wrong_type();
-            return Err(ReceiveError::WrongType {
-                topic: topic(),
-                backend: self.raw.backend(),
-                expected: T::TYPE_NAME,
-                got: sample.header.type_hash,
-            });
-        }
-        T::decode(&sample.payload).map_err(|source| {
-            self.raw.count_malformed();
-            ReceiveError::Malformed {
-                topic: topic(),
-                backend: self.raw.backend(),
-                source,
+    fn admit(&self, outcome: Decoded<T>) -> Result<T, ReceiveError> {
+        let (topic, backend) = (self.raw.topic.name.clone(), self.raw.backend());
+        match outcome {
+            Decoded::Message(message) => Ok(message),
+            Decoded::WrongType(got) => {
+                self.raw.count_wrong_type();
+                Err(ReceiveError::WrongType { topic, backend, expected: T::TYPE_NAME, got })
             }
-        })
+            Decoded::Malformed(source) => {
+                self.raw.count_malformed();
+                Err(ReceiveError::Malformed { topic, backend, source })
+            }
+        }
     }
 
     pub fn stats(&self) -> SubscriberStats {

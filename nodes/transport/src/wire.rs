@@ -28,17 +28,12 @@ impl WireHeader {
 
     /// `None` when the bytes are not a header (a sample from a foreign publisher).
     pub fn from_bytes(bytes: &[u8]) -> Option<Self> {
-        let word = |i: usize| -> Option<u64> {
-            Some(u64::from_le_bytes(bytes.get(i..i + 8)?.try_into().ok()?))
-        };
+        let word =
+            |i: usize| -> Option<u64> { Some(u64::from_le_bytes(bytes.get(i..i + 8)?.try_into().ok()?)) };
         if bytes.len() != WIRE_HEADER_LEN {
             return None;
         }
-        Some(Self {
-            type_hash: word(0)?,
-            publisher_id: word(8)?,
-            seq: word(16)?,
-        })
+        Some(Self { type_hash: word(0)?, publisher_id: word(8)?, seq: word(16)? })
     }
 }
 

@@ -13,10 +13,7 @@ pub(crate) type ZenohPublisher = zenoh::pubsub::Publisher<'static>;
 pub(crate) type ZenohSubscriber = zenoh::pubsub::Subscriber<()>;
 
 fn start_error(reason: impl std::fmt::Display) -> BackendStartError {
-    BackendStartError {
-        backend: Backend::Zenoh,
-        reason: reason.to_string(),
-    }
+    BackendStartError { backend: Backend::Zenoh, reason: reason.to_string() }
 }
 
 /// zenoh's own configuration built from ours; values are JSON5 strings.
@@ -26,14 +23,10 @@ fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BackendStartError
         ("mode", to_json5(config.mode.as_str())),
         ("listen/endpoints", to_json5(&config.listen)),
         ("connect/endpoints", to_json5(&config.connect)),
-        (
-            "scouting/multicast/enabled",
-            to_json5(&config.multicast_scouting),
-        ),
+        ("scouting/multicast/enabled", to_json5(&config.multicast_scouting)),
     ];
     for (key, value) in settings {
-        zc.insert_json5(key, &value)
-            .map_err(|err| start_error(format!("setting {key} = {value}: {err}")))?;
+        zc.insert_json5(key, &value).map_err(|err| start_error(format!("setting {key} = {value}: {err}")))?;
     }
     Ok(zc)
 }
@@ -63,24 +56,12 @@ pub(crate) fn publisher(session: &Session, key: &str) -> Result<ZenohPublisher, 
         .map_err(|err| err.to_string())
 }
 
-pub(crate) fn put(
-    publisher: &ZenohPublisher,
-    payload: Vec<u8>,
-    header: &[u8],
-) -> Result<(), String> {
-    publisher
-        .put(payload)
-        .attachment(header.to_vec())
-        .wait()
-        .map_err(|err| err.to_string())
+pub(crate) fn put(publisher: &ZenohPublisher, payload: Vec<u8>, header: &[u8]) -> Result<(), String> {
+    publisher.put(payload).attachment(header.to_vec()).wait().map_err(|err| err.to_string())
 }
 
 pub(crate) fn has_subscribers(publisher: &ZenohPublisher) -> bool {
-    publisher
-        .matching_status()
-        .wait()
-        .map(|status| status.matching())
-        .unwrap_or(false)
+    publisher.matching_status().wait().map(|status| status.matching()).unwrap_or(false)
 }
 
 pub(crate) fn subscriber(
@@ -92,18 +73,13 @@ pub(crate) fn subscriber(
     session
         .declare_subscriber(key.to_string())
         .callback(move |sample| {
-            let header = sample
-                .attachment()
-                .map(|bytes| bytes.to_bytes().into_owned());
+            let header = sample.attachment().map(|bytes| bytes.to_bytes().into_owned());
             let len = sample.payload().len();
             if len > max_payload_bytes {
                 inbox.push(Delivery::Oversized { header, len });
                 return;
             }
-            inbox.push(Delivery::Sample {
-                header,
-                payload: sample.payload().to_bytes().into_owned(),
-            });
+            inbox.push(Delivery::Sample { header, payload: sample.payload().to_bytes().into_owned() });
         })
         .wait()
         .map_err(|err| err.to_string())

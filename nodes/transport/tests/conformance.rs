@@ -29,11 +29,7 @@ struct Pair {
 
 fn unique(label: &str) -> String {
     static NEXT: AtomicU32 = AtomicU32::new(0);
-    format!(
-        "gf-test-{label}-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::Relaxed)
-    )
+    format!("gf-test-{label}-{}-{}", std::process::id(), NEXT.fetch_add(1, Ordering::Relaxed))
 }
 
 fn free_tcp_port() -> u16 {
@@ -42,42 +38,22 @@ fn free_tcp_port() -> u16 {
 }
 
 fn isolated_zenoh(listen: Vec<String>, connect: Vec<String>) -> ZenohConfig {
-    ZenohConfig {
-        mode: ZenohMode::Peer,
-        listen,
-        connect,
-        multicast_scouting: false,
-    }
+    ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false }
 }
 
 fn pair(variant: Variant) -> Pair {
     let prefix = unique("bus");
     let (backend, endpoint) = match variant {
         Variant::ZenohTcp => (Backend::Zenoh, format!("tcp/127.0.0.1:{}", free_tcp_port())),
-        Variant::ZenohUnix => (
-            Backend::Zenoh,
-            format!(
-                "unixsock-stream/{}/{prefix}.sock",
-                std::env::temp_dir().display()
-            ),
-        ),
+        Variant::ZenohUnix => {
+            (Backend::Zenoh, format!("unixsock-stream/{}/{prefix}.sock", std::env::temp_dir().display()))
+        }
         Variant::Iceoryx2 => (Backend::Iceoryx2, String::new()),
     };
-    let config = |zenoh| BusConfig {
-        prefix: prefix.clone(),
-        zenoh,
-        iceoryx2: Iceoryx2Config::default(),
-    };
-    let a = Bus::new(
-        unique("a"),
-        config(isolated_zenoh(vec![endpoint.clone()], vec![])),
-    );
+    let config = |zenoh| BusConfig { prefix: prefix.clone(), zenoh, iceoryx2: Iceoryx2Config::default() };
+    let a = Bus::new(unique("a"), config(isolated_zenoh(vec![endpoint.clone()], vec![])));
     let b = Bus::new(unique("b"), config(isolated_zenoh(vec![], vec![endpoint])));
-    Pair {
-        a,
-        b,
-        topic: TopicConfig::new("/conformance/topic", backend),
-    }
+    Pair { a, b, topic: TopicConfig::new("/conformance/topic", backend) }
 }
 
 fn header(n: i32) -> Header {
@@ -93,17 +69,9 @@ fn connect(publisher: &Publisher<Header>, subscribers: &mut [&mut Subscriber<Hea
     let deadline = Instant::now() + DEADLINE;
     for subscriber in subscribers.iter_mut() {
         loop {
-            assert!(
-                Instant::now() < deadline,
-                "no probe reached {} within {DEADLINE:?}",
-                subscriber.topic()
-            );
+            assert!(Instant::now() < deadline, "no probe reached {} within {DEADLINE:?}", subscriber.topic());
             publisher.publish(&probe()).expect("publish probe");
-            if subscriber
-                .recv_timeout(Duration::from_millis(20))
-                .expect("probe")
-                .is_some()
-            {
+            if subscriber.recv_timeout(Duration::from_millis(20)).expect("probe").is_some() {
                 break;
             }
         }
@@ -119,15 +87,8 @@ fn receive_n(subscriber: &mut Subscriber<Header>, n: usize) -> Vec<i32> {
     let deadline = Instant::now() + DEADLINE;
     let mut got = Vec::new();
     while got.len() < n {
-        assert!(
-            Instant::now() < deadline,
-            "only {} of {n} messages arrived: {got:?}",
-            got.len()
-        );
-        if let Some(message) = subscriber
-            .recv_timeout(Duration::from_millis(50))
-            .expect("receive")
-        {
+        assert!(Instant::now() < deadline, "only {} of {n} messages arrived: {got:?}", got.len());
+        if let Some(message) = subscriber.recv_timeout(Duration::from_millis(50)).expect("receive") {
             assert_eq!(message.frame_id, "data");
             got.push(message.stamp.sec);
         }
@@ -138,9 +99,7 @@ fn receive_n(subscriber: &mut Subscriber<Header>, n: usize) -> Vec<i32> {
 fn delivers_every_message_in_order(variant: Variant) {
     let p = pair(variant);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(1024))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(1024)).expect("subscriber");
     connect(&publisher, &mut [&mut subscriber]);
     let n = 500;
     let expected: Vec<i32> = (0..n).collect();
@@ -162,8 +121,7 @@ fn every_subscriber_gets_everything(variant: Variant) {
     let mut subs: Vec<Subscriber<Header>> = (0..3)
         .map(|i| {
             let bus = if i == 0 { &p.a } else { &p.b };
-            bus.subscriber::<Header>(&p.topic, QueuePolicy::Queue(32))
-                .expect("subscriber")
+            bus.subscriber::<Header>(&p.topic, QueuePolicy::Queue(32)).expect("subscriber")
         })
         .collect();
     connect(&publisher, &mut subs.iter_mut().collect::<Vec<_>>());
@@ -179,13 +137,9 @@ fn a_late_subscriber_gets_what_follows(variant: Variant) {
     let p = pair(variant);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
     for i in 0..10 {
-        publisher
-            .publish(&header(-1 - i))
-            .expect("publish before anyone listens");
+        publisher.publish(&header(-1 - i)).expect("publish before anyone listens");
     }
-    let mut late =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64))
-            .expect("subscriber");
+    let mut late = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64)).expect("subscriber");
     connect(&publisher, &mut [&mut late]);
     for i in 0..20 {
         publisher.publish(&header(i)).expect("publish");
@@ -195,64 +149,36 @@ fn a_late_subscriber_gets_what_follows(variant: Variant) {
 
 fn a_publisher_may_go_away_and_come_back(variant: Variant) {
     let p = pair(variant);
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64)).expect("subscriber");
     let first = p.a.publisher::<Header>(&p.topic).expect("publisher");
     connect(&first, &mut [&mut subscriber]);
     first.publish(&header(1)).expect("publish");
     assert_eq!(receive_n(&mut subscriber, 1), [1]);
     drop(first);
-    assert!(subscriber
-        .recv_timeout(QUIET)
-        .expect("silence is not an error")
-        .is_none());
+    assert!(subscriber.recv_timeout(QUIET).expect("silence is not an error").is_none());
     let second = p.a.publisher::<Header>(&p.topic).expect("second publisher");
     connect(&second, &mut [&mut subscriber]);
     second.publish(&header(2)).expect("publish");
     assert_eq!(receive_n(&mut subscriber, 1), [2]);
-    assert_eq!(
-        subscriber.stats().dropped,
-        0,
-        "a new publisher is not a gap"
-    );
+    assert_eq!(subscriber.stats().dropped, 0, "a new publisher is not a gap");
 }
 
 fn bad_samples_are_errors_and_the_subscriber_goes_on(variant: Variant) {
     let p = pair(variant);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let garbage =
-        p.a.raw_publisher(&p.topic, Header::type_hash())
-            .expect("raw publisher");
-    let wrong =
-        p.a.publisher::<Image>(&p.topic)
-            .expect("publisher of another type");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64))
-            .expect("subscriber");
+    let garbage = p.a.raw_publisher(&p.topic, Header::type_hash()).expect("raw publisher");
+    let wrong = p.a.publisher::<Image>(&p.topic).expect("publisher of another type");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(64)).expect("subscriber");
     connect(&publisher, &mut [&mut subscriber]);
 
-    garbage
-        .publish_bytes(vec![0, 1, 0, 0, 0xff, 0xff, 0xff, 0xff, 9])
-        .expect("publish garbage");
+    garbage.publish_bytes(vec![0, 1, 0, 0, 0xff, 0xff, 0xff, 0xff, 9]).expect("publish garbage");
     let err = next_error(&mut subscriber);
     assert!(matches!(err, ReceiveError::Malformed { .. }), "{err}");
     assert!(err.to_string().contains("/conformance/topic"), "{err}");
 
-    wrong
-        .publish(&Image::rgb8(probe(), 2, 2))
-        .expect("publish image");
+    wrong.publish(&Image::rgb8(probe(), 2, 2)).expect("publish image");
     let err = next_error(&mut subscriber);
-    assert!(
-        matches!(
-            err,
-            ReceiveError::WrongType {
-                expected: "std_msgs/msg/Header",
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert!(matches!(err, ReceiveError::WrongType { expected: "std_msgs/msg/Header", .. }), "{err}");
 
     publisher.publish(&header(7)).expect("publish");
     assert_eq!(receive_n(&mut subscriber, 1), [7]);
@@ -278,22 +204,14 @@ fn oversized_payloads_are_refused_on_both_ends(variant: Variant) {
     let strict = p.a.publisher::<Header>(&small).expect("publisher");
     let big = Header::new(Time::default(), "x".repeat(100));
     let err = strict.publish(&big).expect_err("over the limit");
-    assert!(
-        matches!(err, PublishError::Oversized { max: 64, .. }),
-        "{err}"
-    );
+    assert!(matches!(err, PublishError::Oversized { max: 64, .. }), "{err}");
 
     let lax = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&small, QueuePolicy::Queue(8))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&small, QueuePolicy::Queue(8)).expect("subscriber");
     connect(&lax, &mut [&mut subscriber]);
     lax.publish(&big).expect("publish");
     let err = next_error(&mut subscriber);
-    assert!(
-        matches!(err, ReceiveError::Oversized { max: 64, .. }),
-        "{err}"
-    );
+    assert!(matches!(err, ReceiveError::Oversized { max: 64, .. }), "{err}");
     lax.publish(&header(3)).expect("publish");
     assert_eq!(receive_n(&mut subscriber, 1), [3]);
     assert_eq!(subscriber.stats().oversized, 1);
@@ -302,9 +220,7 @@ fn oversized_payloads_are_refused_on_both_ends(variant: Variant) {
 fn overflow_drops_the_oldest_and_counts_it(variant: Variant) {
     let p = pair(variant);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(4))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(4)).expect("subscriber");
     connect(&publisher, &mut [&mut subscriber]);
     for i in 0..20 {
         publisher.publish(&header(i)).expect("publish");
@@ -316,29 +232,19 @@ fn overflow_drops_the_oldest_and_counts_it(variant: Variant) {
     }
     assert_eq!(got.last(), Some(&19), "the newest survives: {got:?}");
     assert!(got.len() < 20, "a queue of 4 cannot hold 20: {got:?}");
-    assert_eq!(
-        subscriber.stats().dropped,
-        20 - got.len() as u64,
-        "{:?}",
-        subscriber.stats()
-    );
+    assert_eq!(subscriber.stats().dropped, 20 - got.len() as u64, "{:?}", subscriber.stats());
 }
 
 fn keep_latest_hands_out_the_newest(variant: Variant) {
     let p = pair(variant);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::KeepLatest)
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::KeepLatest).expect("subscriber");
     connect(&publisher, &mut [&mut subscriber]);
     for i in 0..30 {
         publisher.publish(&header(i)).expect("publish");
     }
     std::thread::sleep(QUIET);
-    let newest = subscriber
-        .recv_timeout(DEADLINE)
-        .expect("receive")
-        .expect("a message");
+    let newest = subscriber.recv_timeout(DEADLINE).expect("receive").expect("a message");
     assert_eq!(newest.stamp.sec, 29);
     assert_eq!(subscriber.stats().dropped, 29);
 }
@@ -347,23 +253,14 @@ fn frames_cross_intact(variant: Variant) {
     let p = pair(variant);
     let topic = TopicConfig::new("/conformance/frames", p.topic.backend);
     let publisher = p.a.publisher::<Image>(&topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Image>(&topic, QueuePolicy::Queue(4))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Image>(&topic, QueuePolicy::Queue(4)).expect("subscriber");
     let mut frame = Image::rgb8(probe(), 320, 240);
     let deadline = Instant::now() + DEADLINE;
     let received = loop {
         assert!(Instant::now() < deadline, "no frame arrived");
-        frame
-            .data
-            .iter_mut()
-            .enumerate()
-            .for_each(|(i, px)| *px = (i % 253) as u8);
+        frame.data.iter_mut().enumerate().for_each(|(i, px)| *px = (i % 253) as u8);
         publisher.publish(&frame).expect("publish frame");
-        if let Some(image) = subscriber
-            .recv_timeout(Duration::from_millis(50))
-            .expect("receive")
-        {
+        if let Some(image) = subscriber.recv_timeout(Duration::from_millis(50)).expect("receive") {
             break image;
         }
     };
@@ -403,42 +300,20 @@ fn a_taken_port_names_the_topic_and_the_backend() {
     let err = bus
         .publisher::<Header>(&TopicConfig::new("/camera/image", Backend::Zenoh))
         .expect_err("port is taken");
-    let text = format!(
-        "{err}: {}",
-        std::error::Error::source(&err)
-            .map(|s| s.to_string())
-            .unwrap_or_default()
-    );
-    assert!(
-        text.contains("/camera/image") && text.contains("zenoh") && text.contains(&endpoint),
-        "{text}"
-    );
+    let text =
+        format!("{err}: {}", std::error::Error::source(&err).map(|s| s.to_string()).unwrap_or_default());
+    assert!(text.contains("/camera/image") && text.contains("zenoh") && text.contains(&endpoint), "{text}");
 }
 
 #[test]
 fn exhausted_iceoryx2_capacity_names_the_topic() {
-    let iceoryx2 = Iceoryx2Config {
-        max_publishers: 1,
-        ..Default::default()
-    };
-    let bus = Bus::new(
-        unique("cap"),
-        BusConfig {
-            prefix: unique("cap"),
-            iceoryx2,
-            ..Default::default()
-        },
-    );
+    let iceoryx2 = Iceoryx2Config { max_publishers: 1, ..Default::default() };
+    let bus = Bus::new(unique("cap"), BusConfig { prefix: unique("cap"), iceoryx2, ..Default::default() });
     let topic = TopicConfig::new("/camera/image", Backend::Iceoryx2);
     let _first = bus.publisher::<Image>(&topic).expect("first publisher");
-    let err = bus
-        .publisher::<Image>(&topic)
-        .expect_err("only one publisher fits");
+    let err = bus.publisher::<Image>(&topic).expect_err("only one publisher fits");
     let text = err.to_string();
-    assert!(
-        text.contains("/camera/image") && text.contains("iceoryx2"),
-        "{text}"
-    );
+    assert!(text.contains("/camera/image") && text.contains("iceoryx2"), "{text}");
 }
 
 #[test]
@@ -446,22 +321,15 @@ fn a_foreign_zenoh_sample_without_header_is_counted() {
     use zenoh::Wait;
     let p = pair(Variant::ZenohTcp);
     let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
-    let mut subscriber =
-        p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(8))
-            .expect("subscriber");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(8)).expect("subscriber");
     connect(&publisher, &mut [&mut subscriber]);
     let endpoint = p.b.config().zenoh.connect.clone();
     let foreign = zenoh::open({
         let mut config = zenoh::Config::default();
         config
-            .insert_json5(
-                "connect/endpoints",
-                &serde_json::to_string(&endpoint).expect("json"),
-            )
+            .insert_json5("connect/endpoints", &serde_json::to_string(&endpoint).expect("json"))
             .expect("connect");
-        config
-            .insert_json5("scouting/multicast/enabled", "false")
-            .expect("scouting");
+        config.insert_json5("scouting/multicast/enabled", "false").expect("scouting");
         config
     })
     .wait()
@@ -469,14 +337,8 @@ fn a_foreign_zenoh_sample_without_header_is_counted() {
     let key = p.topic.address(&p.a.config().prefix);
     let deadline = Instant::now() + DEADLINE;
     loop {
-        assert!(
-            Instant::now() < deadline,
-            "the foreign sample never arrived"
-        );
-        foreign
-            .put(key.clone(), vec![1u8, 2, 3])
-            .wait()
-            .expect("foreign put");
+        assert!(Instant::now() < deadline, "the foreign sample never arrived");
+        foreign.put(key.clone(), vec![1u8, 2, 3]).wait().expect("foreign put");
         if let Err(err) = subscriber.recv_timeout(Duration::from_millis(50)) {
             assert!(matches!(err, ReceiveError::MissingHeader { .. }), "{err}");
             break;
