@@ -3,11 +3,19 @@
 mod child;
 mod doctor;
 mod examples;
+mod pipeline_cmds;
 mod programs;
 
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GraphFormat {
+    Mermaid,
+    Dot,
+}
 
 #[derive(Parser, Debug)]
 #[command(
@@ -31,6 +39,39 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Check a pipeline file: exit 0 with a summary, or 1 with every error as file:line:column.
+    Validate {
+        pipeline: PathBuf,
+        /// Override a parameter: `node.param=value`.
+        #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+        overrides: Vec<String>,
+    },
+    /// Print the graph of a pipeline with its topics and types.
+    Graph {
+        pipeline: PathBuf,
+        #[arg(long, value_enum, default_value_t = GraphFormat::Mermaid)]
+        format: GraphFormat,
+    },
+    /// Run a pipeline: every node its own process, supervised.
+    Run {
+        pipeline: PathBuf,
+        #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+        overrides: Vec<String>,
+        /// Stop after this many seconds.
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
+        /// Start only the nodes assigned to this host.
+        #[arg(long)]
+        host: Option<String>,
+        /// Folder under which each run keeps its node specs and logs.
+        #[arg(long, default_value = "runs")]
+        run_dir: PathBuf,
+        /// Seconds between SIGTERM and SIGKILL when stopping nodes.
+        #[arg(long, default_value_t = 5.0)]
+        grace: f64,
+    },
+    /// Print the JSON schema of pipeline files (committed as pipelines/pipeline.schema.json).
+    Schema,
     /// List the message types, or print the ROS 2 definition of one.
     Types { name: Option<String> },
     /// List the built-in node programs.
@@ -58,7 +99,7 @@ fn run_node(program: &str, args: &[String]) -> ExitCode {
     match programs::find(program) {
         Some(program) => (program.run)(args),
         None => {
-            let known: Vec<&str> = programs::PROGRAMS.iter().map(|p| p.name).collect();
+            let known: Vec<&str> = programs::PROGRAMS.iter().map(|p| p.info.name).collect();
             eprintln!("error: no node program {program:?}; built-in programs: {}", known.join(", "));
             ExitCode::FAILURE
         }
@@ -69,6 +110,26 @@ fn run(command: Command) -> Result<ExitCode> {
     match command {
         Command::Node { program, args } => return Ok(run_node(&program, &args)),
         Command::Doctor { rounds, json } => doctor::run(rounds, json)?,
+        Command::Validate { pipeline, overrides } => pipeline_cmds::validate(&pipeline, &overrides)?,
+        Command::Graph { pipeline, format } => {
+            let graph = pipeline_cmds::load(&pipeline, &[])?;
+            match format {
+                GraphFormat::Mermaid => print!("{}", pipeline_cmds::mermaid(&graph)),
+                GraphFormat::Dot => print!("{}", pipeline_cmds::dot(&graph)),
+            }
+        }
+        Command::Run { pipeline, overrides, duration_secs, host, run_dir, grace } => {
+            let args = pipeline_cmds::RunArgs {
+                file: pipeline,
+                overrides,
+                duration_secs,
+                host,
+                run_root: run_dir,
+                grace_secs: grace,
+            };
+            pipeline_cmds::run(args)?
+        }
+        Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {
                 println!("{:<38} {:016x}", info.name, info.hash);
@@ -80,7 +141,8 @@ fn run(command: Command) -> Result<ExitCode> {
         },
         Command::Nodes => {
             for program in programs::PROGRAMS {
-                println!("{:<10} {} (params: {})", program.name, program.summary, program.params.join(", "));
+                let info = &program.info;
+                println!("{:<10} {} (params: {})", info.name, info.summary, info.param_names().join(", "));
             }
         }
     }

@@ -2,24 +2,32 @@
 //! Each is its own OS process when a pipeline runs; bundling them in one executable means
 //! `cargo run` and `cargo install` always bring every node a pipeline can name.
 
+use graspflow_node::ProgramInfo;
 use std::process::ExitCode;
 
 #[derive(Debug)]
 pub struct Program {
-    pub name: &'static str,
-    pub summary: &'static str,
-    /// The parameters the program accepts.
-    pub params: &'static [&'static str],
+    pub info: ProgramInfo,
     pub run: fn(&[String]) -> ExitCode,
 }
 
-pub const PROGRAMS: &[Program] = &[Program {
-    name: "echo",
-    summary: "decode each input and republish it on the output of the same name",
-    params: graspflow_echo::PARAMS,
-    run: |args| graspflow_node::run(args, graspflow_echo::run),
-}];
+pub const PROGRAMS: &[Program] = &[
+    Program { info: graspflow_echo::PROGRAM, run: |args| graspflow_node::run(args, graspflow_echo::run) },
+    Program {
+        info: graspflow_testkit::COUNTER,
+        run: |args| graspflow_node::run(args, graspflow_testkit::run_counter),
+    },
+    Program {
+        info: graspflow_testkit::SINK,
+        run: |args| graspflow_node::run(args, graspflow_testkit::run_sink),
+    },
+];
 
 pub fn find(name: &str) -> Option<&'static Program> {
-    PROGRAMS.iter().find(|program| program.name == name)
+    PROGRAMS.iter().find(|program| program.info.name == name)
+}
+
+/// What the pipeline validator needs to know of the built-in programs.
+pub fn catalog() -> Vec<ProgramInfo> {
+    PROGRAMS.iter().map(|program| program.info).collect()
 }

@@ -9,12 +9,22 @@
 //!
 //! A sample that does not decode is logged and skipped; it is never relayed.
 
-use graspflow_node::{Context, NodeError, NodeSpec, POLL_INTERVAL};
+use graspflow_node::{Context, NodeError, NodeSpec, ParamInfo, ParamKind, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_schemas::{with_message_type, DecodeError, EncodeError, Message};
 use graspflow_transport::{RawPublisher, RawSubscriber};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-pub const PARAMS: &[&str] = &["count"];
+pub const PROGRAM: ProgramInfo = ProgramInfo {
+    name: "echo",
+    summary: "decode each input and republish it on the output of the same name",
+    params: &[ParamInfo {
+        name: "count",
+        kind: ParamKind::Count,
+        doc: "stop after relaying this many messages",
+    }],
+    inputs: Ports::Any,
+    outputs: Ports::Any,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum EchoError {
@@ -61,7 +71,7 @@ pub fn paired_ports(spec: &NodeSpec) -> Result<Vec<(String, String)>, EchoError>
 
 /// Relays every paired input on its own thread until stopped or `count` is reached.
 pub fn run(ctx: &Context) -> Result<(), EchoError> {
-    ctx.accept_params(PARAMS)?;
+    ctx.accept_params(&PROGRAM)?;
     let limit: Option<u64> = ctx.param_or("count", None)?;
     let relayed = AtomicU64::new(0);
     let ports = paired_ports(ctx.spec())?;

@@ -2,6 +2,7 @@
 //! whether it has been asked to stop.
 
 use crate::error::NodeError;
+use crate::program::ProgramInfo;
 use crate::spec::{NodeSpec, PortSpec};
 use graspflow_schemas::{type_info, Message};
 use graspflow_transport::{Bus, Publisher, RawPublisher, RawSubscriber, Subscriber};
@@ -51,14 +52,26 @@ impl Context {
         }
     }
 
-    /// Fails on parameters the node does not know, so a typo is never silently ignored.
-    pub fn accept_params(&self, known: &[&str]) -> Result<(), NodeError> {
+    /// Fails on parameters the program does not declare, or values of the wrong kind, so a
+    /// typo is never silently ignored (the launcher checks the same before starting).
+    pub fn accept_params(&self, program: &ProgramInfo) -> Result<(), NodeError> {
+        let node = || self.spec.id.clone();
         let unknown: Vec<String> =
-            self.spec.params.keys().filter(|key| !known.contains(&key.as_str())).cloned().collect();
-        if unknown.is_empty() {
-            return Ok(());
+            self.spec.params.keys().filter(|key| program.param(key).is_none()).cloned().collect();
+        if !unknown.is_empty() {
+            let known = program.param_names().join(", ");
+            return Err(NodeError::UnknownParams { node: node(), unknown, known });
         }
-        Err(NodeError::UnknownParams { node: self.spec.id.clone(), unknown, known: known.join(", ") })
+        for (name, value) in &self.spec.params {
+            match program.param(name) {
+                Some(info) if !info.kind.accepts(value) => {
+                    let expected = info.kind.describe();
+                    return Err(NodeError::BadParam { node: node(), param: name.clone(), expected });
+                }
+                _ => {}
+            }
+        }
+        Ok(())
     }
 
     pub fn input<T: Message>(&self, name: &str) -> Result<Subscriber<T>, NodeError> {

@@ -10,6 +10,8 @@ pub enum NodeError {
     Param { node: String, param: String, source: serde_json::Error },
     #[error("node {node}: unknown parameter(s) {unknown:?}; this node takes: {known}")]
     UnknownParams { node: String, unknown: Vec<String>, known: String },
+    #[error("node {node}: parameter {param} must be {expected}")]
+    BadParam { node: String, param: String, expected: &'static str },
     #[error("node {node}: no {kind} named {port:?} is wired")]
     MissingPort { node: String, kind: &'static str, port: String },
     #[error("node {node}: {kind} {port:?} is declared as {declared}, but the node handles {expected}")]

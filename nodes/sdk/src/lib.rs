@@ -2,7 +2,8 @@
 //!
 //! A node program calls [`run`] with its logic. `run` reads the node's wiring from the file
 //! named by `--spec <file>` (a [`NodeSpec`] in JSON, written by `graspflow run`, or by hand),
-//! installs the logger (every line prefixed with the node id), turns SIGINT and SIGTERM into a
+//! installs the logger (every line prefixed with the node id, unless the launcher does it),
+//! stops the node when its launcher dies, turns SIGINT and SIGTERM into a
 //! stop request that the logic polls with [`Context::should_stop`] (a second signal exits at
 //! once), and maps the outcome onto the exit code: 0 for a clean stop, 1 for an error, which
 //! is logged once, with its causes.
@@ -13,10 +14,12 @@
 mod context;
 mod error;
 pub mod logging;
+mod program;
 mod spec;
 
 pub use context::Context;
 pub use error::NodeError;
+pub use program::{ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 pub use spec::{NodeSpec, PortSpec, SpecError};
 
 use std::path::PathBuf;
@@ -84,9 +87,24 @@ where
 
 fn start(args: &[String]) -> Result<Context, NodeError> {
     let spec = NodeSpec::load(&spec_path(args)?)?;
-    logging::init(&spec.id);
+    logging::init(if spec.launched { None } else { Some(&spec.id) });
     let stop = stop_on_signals()?;
+    if spec.launched {
+        stop_with_parent(Arc::clone(&stop));
+    }
     Ok(Context::new(spec, stop))
+}
+
+/// A launched node stops when its launcher is gone (even after SIGKILL), so no orphan stays.
+fn stop_with_parent(stop: Arc<AtomicBool>) {
+    let parent = std::os::unix::process::parent_id();
+    std::thread::spawn(move || {
+        while std::os::unix::process::parent_id() == parent {
+            std::thread::sleep(std::time::Duration::from_millis(200));
+        }
+        tracing::warn!("launcher is gone; stopping");
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    });
 }
 
 /// An error with its causes, `outer: inner: innermost`.

@@ -9,7 +9,7 @@ use tracing_subscriber::registry::LookupSpan;
 use tracing_subscriber::EnvFilter;
 
 struct NodePrefix {
-    id: String,
+    id: Option<String>,
 }
 
 impl<S, N> FormatEvent<S, N> for NodePrefix
@@ -23,20 +23,23 @@ where
         mut writer: Writer<'_>,
         event: &Event<'_>,
     ) -> fmt::Result {
-        write!(writer, "{} {:>5} ", self.id, event.metadata().level())?;
+        if let Some(id) = &self.id {
+            write!(writer, "{id} ")?;
+        }
+        write!(writer, "{:>5} ", event.metadata().level())?;
         ctx.field_format().format_fields(writer.by_ref(), event)?;
         writeln!(writer)
     }
 }
 
 /// Installs the node's logger; a second call (tests running nodes in one process) is a no-op.
-pub fn init(node_id: &str) {
+pub fn init(node_id: Option<&str>) {
     let filter = EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| EnvFilter::new("info,zenoh=error,zenoh_transport=error"));
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .with_ansi(false)
-        .event_format(NodePrefix { id: node_id.to_string() })
+        .event_format(NodePrefix { id: node_id.map(str::to_string) })
         .try_init();
 }

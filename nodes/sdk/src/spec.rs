@@ -20,6 +20,9 @@ pub struct NodeSpec {
     pub outputs: BTreeMap<String, PortSpec>,
     #[serde(default)]
     pub bus: BusConfig,
+    /// Set by the launcher, which prefixes every line with the node id itself.
+    #[serde(default)]
+    pub launched: bool,
 }
 
 /// One end of a topic: its name, message type, backend, and (for inputs) the queue policy.

@@ -1,10 +1,11 @@
 //! How a process reaches the bus: backends, zenoh endpoints, iceoryx2 capacities, topic options.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// Which transport carries a topic.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// Works on one host and across hosts.
@@ -24,7 +25,7 @@ impl fmt::Display for Backend {
 }
 
 /// Settings shared by every topic of one process.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct BusConfig {
     /// Namespace of every zenoh key and iceoryx2 service name, so that graphs can share a host.
@@ -44,7 +45,7 @@ impl Default for BusConfig {
 }
 
 /// The zenoh session: mode, where to listen and connect, and discovery.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ZenohConfig {
     pub mode: ZenohMode,
@@ -62,7 +63,7 @@ impl Default for ZenohConfig {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ZenohMode {
     #[default]
@@ -83,7 +84,7 @@ impl ZenohMode {
 
 /// Capacities of the iceoryx2 services. Every process of a graph must use the same values:
 /// iceoryx2 refuses to open a service whose capacities differ from its creator's.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Iceoryx2Config {
     pub max_publishers: usize,

@@ -66,6 +66,22 @@ pub(crate) fn open_node(name: &str) -> Result<IoxNode, BackendStartError> {
     Ok(node)
 }
 
+/// Removes the shared memory of iceoryx2 nodes whose processes died (after SIGKILL, say);
+/// returns how many were removed.
+pub fn cleanup_dead_nodes() -> u64 {
+    let config = Config::default();
+    let mut removed = 0;
+    let _ = Node::<Svc>::list(&config, |state| {
+        if let NodeState::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                removed += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    removed
+}
+
 fn service_name(name: &str) -> Result<ServiceName, String> {
     ServiceName::new(name).map_err(|err| format!("service name {name:?}: {err:?}"))
 }
@@ -162,8 +178,12 @@ impl IoxSubscriber {
         self.subscriber.receive().map_err(|err| format!("{err:?}"))
     }
 
-    /// Sleeps until a publisher signals a new sample or `timeout` passes.
+    /// Sleeps until a publisher signals a new sample or `timeout` passes. A signal (SIGTERM to
+    /// stop the node) only ends the wait early.
     pub fn wait(&self, timeout: Duration) -> Result<(), String> {
-        self.listener.timed_wait(|_| {}, timeout).map(|_| ()).map_err(|err| format!("wait: {err:?}"))
+        match self.listener.timed_wait(|_| {}, timeout) {
+            Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(()),
+            Err(err) => Err(format!("wait: {err:?}")),
+        }
     }
 }

@@ -32,7 +32,9 @@ pub use config::{
     ZenohMode,
 };
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
+pub use iceoryx_link::cleanup_dead_nodes;
 pub use publisher::{Publisher, RawPublisher};
 pub use stats::SubscriberStats;
 pub use subscriber::{RawSample, RawSubscriber, Subscriber};
 pub use wire::{WireHeader, WIRE_HEADER_LEN};
+pub use zenoh_link::ZenohRouter;

@@ -48,6 +48,32 @@ pub(crate) fn open(config: &ZenohConfig) -> Result<Session, BackendStartError> {
     })
 }
 
+/// A zenoh router session: the rendezvous that a launcher keeps while its nodes run, so that
+/// nodes (and taps from other terminals) find each other without multicast.
+pub struct ZenohRouter {
+    _session: Session,
+    endpoints: Vec<String>,
+}
+
+impl std::fmt::Debug for ZenohRouter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ZenohRouter").field("endpoints", &self.endpoints).finish()
+    }
+}
+
+impl ZenohRouter {
+    /// Listens on `config.listen` and connects to `config.connect`, in router mode.
+    pub fn start(config: &ZenohConfig) -> Result<Self, BackendStartError> {
+        let router = ZenohConfig { mode: crate::ZenohMode::Router, ..config.clone() };
+        Ok(Self { _session: open(&router)?, endpoints: config.listen.clone() })
+    }
+
+    /// Where nodes connect.
+    pub fn endpoints(&self) -> &[String] {
+        &self.endpoints
+    }
+}
+
 pub(crate) fn publisher(session: &Session, key: &str) -> Result<ZenohPublisher, String> {
     session
         .declare_publisher(key.to_string())

@@ -1,0 +1,81 @@
+//! Stage two: the validated graph. Everything in it has been checked; the launcher and the
+//! `graph` command work from this, never from the raw file.
+
+use crate::raw::RestartPolicy;
+use graspflow_node::{NodeSpec, PortSpec};
+use graspflow_transport::{Backend, BusConfig};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Graph {
+    pub name: String,
+    pub file: PathBuf,
+    pub bus: BusConfig,
+    pub nodes: Vec<GraphNode>,
+    pub topics: BTreeMap<String, GraphTopic>,
+}
+
+/// How a node's process is started.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Executable {
+    /// `graspflow node <program>`.
+    Builtin(String),
+    /// An executable of the user's, given `--spec <file>` like the built-in ones.
+    Path(PathBuf),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraphNode {
+    pub id: String,
+    pub executable: Executable,
+    pub params: serde_json::Map<String, serde_json::Value>,
+    pub inputs: BTreeMap<String, PortSpec>,
+    pub outputs: BTreeMap<String, PortSpec>,
+    pub restart: Restart,
+    pub host: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Restart {
+    pub policy: RestartPolicy,
+    pub max_restarts: u32,
+    pub backoff: Duration,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraphTopic {
+    pub name: String,
+    pub msg_type: String,
+    pub backend: Backend,
+    /// The node publishing it; `None` for a topic fed from outside the pipeline.
+    pub publisher: Option<String>,
+    pub subscribers: Vec<String>,
+}
+
+impl GraphNode {
+    /// The wiring file handed to this node's process.
+    pub fn spec(&self, bus: &BusConfig) -> NodeSpec {
+        NodeSpec {
+            id: self.id.clone(),
+            params: self.params.clone(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
+            bus: bus.clone(),
+            launched: false,
+        }
+    }
+
+    /// A source has no inputs; when every source has finished, the run ends.
+    pub fn is_source(&self) -> bool {
+        self.inputs.is_empty()
+    }
+}
+
+impl Graph {
+    /// The nodes to start: all of them, or with `--host NAME` those assigned to that host.
+    pub fn nodes_on<'a>(&'a self, host: Option<&'a str>) -> impl Iterator<Item = &'a GraphNode> + 'a {
+        self.nodes.iter().filter(move |node| host.is_none() || node.host.as_deref() == host)
+    }
+}

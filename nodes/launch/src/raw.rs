@@ -1,0 +1,104 @@
+//! Stage one: the pipeline file as written. Every name a validation error may point at keeps
+//! its line and column (`Spanned`); unknown keys are rejected by the parser itself.
+
+use graspflow_transport::{Backend, BusConfig};
+use schemars::JsonSchema;
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+use std::collections::BTreeMap;
+
+/// A pipeline: the nodes of one graph, how they are wired, and how they reach each other.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawPipeline {
+    /// A name for logs and run folders; the file name when absent.
+    pub name: Option<String>,
+    /// zenoh settings (mode, endpoints, scouting), the key prefix, iceoryx2 capacities.
+    #[serde(default)]
+    pub bus: BusConfig,
+    /// Per-topic transport settings; topics not listed go over zenoh.
+    #[serde(default)]
+    pub topics: BTreeMap<String, RawTopic>,
+    pub nodes: Vec<RawNode>,
+}
+
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawTopic {
+    #[serde(default)]
+    pub backend: Backend,
+    /// Largest payload accepted on this topic, bytes.
+    pub max_payload_bytes: Option<usize>,
+}
+
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawNode {
+    /// Unique within the pipeline: letters, digits, `_` and `-`.
+    #[schemars(with = "String")]
+    pub id: Spanned<String>,
+    /// A built-in node program (`graspflow nodes` lists them).
+    #[schemars(with = "Option<String>")]
+    pub program: Option<Spanned<String>>,
+    /// Or an executable of your own, built on the node SDK; relative to the pipeline file.
+    #[schemars(with = "Option<String>")]
+    pub path: Option<Spanned<String>>,
+    #[serde(default)]
+    #[schemars(with = "BTreeMap<String, serde_json::Value>")]
+    pub params: BTreeMap<String, Spanned<serde_json::Value>>,
+    /// Input name to the topic it subscribes to.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, RawPort>,
+    /// Output name to the topic it publishes.
+    #[serde(default)]
+    pub outputs: BTreeMap<String, RawPort>,
+    #[serde(default)]
+    pub restart: RawRestart,
+    /// The host that runs this node (`graspflow run --host NAME`); any host when absent.
+    pub host: Option<String>,
+}
+
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawPort {
+    #[schemars(with = "String")]
+    pub topic: Spanned<String>,
+    /// ROS 2 message type, e.g. `sensor_msgs/msg/Image`. Required on outputs whose program does
+    /// not fix it; on inputs it is checked against the publisher's.
+    #[serde(rename = "type")]
+    #[schemars(with = "Option<String>")]
+    pub msg_type: Option<Spanned<String>>,
+    /// Inputs only: `keep_latest`, or the depth of the queue (default 64).
+    pub queue: Option<RawQueue>,
+    /// Inputs only: fed from outside this pipeline (replay, another host); no publisher needed.
+    #[serde(default)]
+    pub external: bool,
+}
+
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum RawQueue {
+    Depth(#[schemars(with = "u32")] Spanned<i64>),
+    Named(#[schemars(with = "String")] Spanned<String>),
+}
+
+#[derive(Debug, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRestart {
+    #[serde(default)]
+    pub policy: RestartPolicy,
+    /// Restarts allowed before the run gives up on the node (default 3).
+    pub max_restarts: Option<u32>,
+    /// Wait before the first restart, doubled for each further one (default 0.5 s).
+    #[schemars(with = "Option<f64>")]
+    pub backoff_secs: Option<Spanned<f64>>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RestartPolicy {
+    #[default]
+    Never,
+    OnFailure,
+    Always,
+}

@@ -1,0 +1,319 @@
+//! `graspflow run`: starts every node of a graph as its own process, restarts crashed nodes per
+//! their policy, and stops everything cleanly: SIGTERM to each node, SIGKILL after a grace
+//! period, then removal of the shared memory of any node that died without cleaning up.
+
+use crate::graph::{Graph, GraphNode};
+use crate::process::{spawn, NodeProcess};
+use crate::raw::RestartPolicy;
+use graspflow_transport::{BusConfig, ZenohConfig, ZenohMode, ZenohRouter};
+use nix::sys::signal::Signal;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::ExitStatus;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+const TICK: Duration = Duration::from_millis(20);
+/// Where a launcher listens unless the pipeline says otherwise; `graspflow topic` connects here.
+pub const DEFAULT_RENDEZVOUS: &str = "tcp/127.0.0.1:7447";
+
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The executable that hosts the built-in programs (`graspflow node <program>`).
+    pub graspflow: PathBuf,
+    /// Where this run's specs and per-node logs go.
+    pub run_dir: PathBuf,
+    /// Stop after this long (`--for`).
+    pub duration: Option<Duration>,
+    /// Start only the nodes of this host (`--host`).
+    pub host: Option<String>,
+    /// Between SIGTERM and SIGKILL.
+    pub grace: Duration,
+    /// How long the other nodes keep running after the sources finished, so that what the
+    /// sources sent last gets through.
+    pub linger: Duration,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// Every source node finished by itself.
+    SourcesFinished,
+    /// Every node exited by itself.
+    AllExited,
+    Duration,
+    Signal,
+    /// A node failed and may not be restarted again.
+    NodeFailed {
+        id: String,
+        status: String,
+    },
+}
+
+#[derive(Clone, Debug)]
+pub struct NodeSummary {
+    pub id: String,
+    pub starts: u32,
+    pub last_exit: Option<String>,
+}
+
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    pub reason: StopReason,
+    pub nodes: Vec<NodeSummary>,
+    pub run_dir: PathBuf,
+    pub stale_iceoryx2_nodes_removed: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("starting node {id}: {source}")]
+    Spawn { id: String, source: std::io::Error },
+    #[error("no node of this pipeline runs on host {0:?}")]
+    NoNodes(String),
+    #[error("cannot install the signal handlers: {0}")]
+    Signals(std::io::Error),
+    #[error("the pipeline's zenoh rendezvous: {0}")]
+    Router(#[from] graspflow_transport::BackendStartError),
+}
+
+struct Supervised<'g> {
+    node: &'g GraphNode,
+    spec: PathBuf,
+    log: Arc<Mutex<File>>,
+    process: Option<NodeProcess>,
+    starts: u32,
+    restart_at: Option<Instant>,
+    finished: bool,
+    last_exit: Option<ExitStatus>,
+}
+
+/// Runs `graph` until its sources finish, the duration ends, a signal arrives, or a node fails.
+pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchError> {
+    let stop = stop_flag()?;
+    let router = ZenohRouter::start(&router_config(&graph.bus.zenoh))?;
+    tracing::info!(endpoints = ?router.endpoints(), "zenoh rendezvous listening");
+    let mut nodes = prepare(graph, options, router.endpoints())?;
+    let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
+    for supervised in &mut nodes {
+        start(supervised, options, width)?;
+    }
+    let deadline = options.duration.map(|d| Instant::now() + d);
+    let reason = loop {
+        if let Some(reason) = tick(&mut nodes, options, width, &stop, deadline)? {
+            break reason;
+        }
+        std::thread::sleep(TICK);
+    };
+    if reason == StopReason::SourcesFinished {
+        linger(&mut nodes, options, width, &stop)?;
+    }
+    shutdown(&mut nodes, options.grace);
+    let removed = graspflow_transport::cleanup_dead_nodes();
+    Ok(RunSummary {
+        reason,
+        nodes: summaries(&nodes),
+        run_dir: options.run_dir.clone(),
+        stale_iceoryx2_nodes_removed: removed,
+    })
+}
+
+fn stop_flag() -> Result<Arc<AtomicBool>, LaunchError> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&stop)).map_err(LaunchError::Signals)?;
+    }
+    Ok(stop)
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> LaunchError + '_ {
+    move |source| LaunchError::Io { path: path.display().to_string(), source }
+}
+
+/// Writes each node's spec and opens its log file.
+/// Where the launcher's router listens: the pipeline's `bus.zenoh.listen`, or
+/// [`DEFAULT_RENDEZVOUS`] so that `graspflow topic` finds the graph from another terminal.
+fn router_config(zenoh: &ZenohConfig) -> ZenohConfig {
+    let mut config = zenoh.clone();
+    if config.listen.is_empty() {
+        config.listen = vec![DEFAULT_RENDEZVOUS.to_string()];
+    }
+    config
+}
+
+/// Nodes are zenoh clients of their launcher's router; the routers reach each other (another
+/// host's launcher) through the pipeline's `connect` endpoints.
+fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
+    let mut bus = bus.clone();
+    bus.zenoh.mode = ZenohMode::Client;
+    bus.zenoh.listen.clear();
+    bus.zenoh.connect = rendezvous.to_vec();
+    bus
+}
+
+fn prepare<'g>(
+    graph: &'g Graph,
+    options: &'g RunOptions,
+    rendezvous: &[String],
+) -> Result<Vec<Supervised<'g>>, LaunchError> {
+    let bus = node_bus(&graph.bus, rendezvous);
+    let dir = &options.run_dir;
+    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    let nodes: Vec<&GraphNode> = graph.nodes_on(options.host.as_deref()).collect();
+    if nodes.is_empty() {
+        return Err(LaunchError::NoNodes(options.host.clone().unwrap_or_default()));
+    }
+    nodes
+        .into_iter()
+        .map(|node| {
+            let spec_path = dir.join(format!("{}.spec.json", node.id));
+            let mut spec = node.spec(&bus);
+            spec.launched = true;
+            let text = serde_json::to_vec_pretty(&spec).unwrap_or_default();
+            std::fs::write(&spec_path, text).map_err(io_error(&spec_path))?;
+            let log_path = dir.join(format!("{}.log", node.id));
+            let log = File::create(&log_path).map_err(io_error(&log_path))?;
+            Ok(Supervised {
+                node,
+                spec: spec_path,
+                log: Arc::new(Mutex::new(log)),
+                process: None,
+                starts: 0,
+                restart_at: None,
+                finished: false,
+                last_exit: None,
+            })
+        })
+        .collect()
+}
+
+fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), LaunchError> {
+    let process = spawn(s.node, &options.graspflow, &s.spec, &s.log, width)
+        .map_err(|source| LaunchError::Spawn { id: s.node.id.clone(), source })?;
+    tracing::info!(node = %s.node.id, pid = process.pid(), "started");
+    s.process = Some(process);
+    s.starts += 1;
+    s.restart_at = None;
+    Ok(())
+}
+
+/// One pass of the supervision loop; `Some` when the run is over.
+fn tick(
+    nodes: &mut [Supervised],
+    options: &RunOptions,
+    width: usize,
+    stop: &AtomicBool,
+    deadline: Option<Instant>,
+) -> Result<Option<StopReason>, LaunchError> {
+    if stop.load(Ordering::Relaxed) {
+        return Ok(Some(StopReason::Signal));
+    }
+    if deadline.is_some_and(|d| Instant::now() >= d) {
+        return Ok(Some(StopReason::Duration));
+    }
+    for s in nodes.iter_mut() {
+        if let Some(reason) = reap(s) {
+            return Ok(Some(reason));
+        }
+        if s.restart_at.is_some_and(|at| Instant::now() >= at) {
+            start(s, options, width)?;
+        }
+    }
+    Ok(finished(nodes))
+}
+
+/// Keeps supervising for `options.linger` after the sources finished (or until a signal).
+fn linger(
+    nodes: &mut [Supervised],
+    options: &RunOptions,
+    width: usize,
+    stop: &AtomicBool,
+) -> Result<(), LaunchError> {
+    let until = Instant::now() + options.linger;
+    while Instant::now() < until {
+        match tick(nodes, options, width, stop, Some(until))? {
+            None | Some(StopReason::SourcesFinished | StopReason::AllExited) => std::thread::sleep(TICK),
+            Some(_) => break,
+        }
+    }
+    Ok(())
+}
+
+/// Handles the exit of a node's process, if it exited: restart it later, or record it.
+fn reap(s: &mut Supervised) -> Option<StopReason> {
+    let status = s.process.as_mut()?.try_wait()?;
+    s.process = None;
+    s.last_exit = Some(status);
+    let restart = &s.node.restart;
+    let wants_restart = match restart.policy {
+        RestartPolicy::Always => true,
+        RestartPolicy::OnFailure => !status.success(),
+        RestartPolicy::Never => false,
+    };
+    let restarts = s.starts.saturating_sub(1);
+    if wants_restart && restarts < restart.max_restarts {
+        let backoff = restart.backoff * 2u32.saturating_pow(restarts);
+        tracing::warn!(node = %s.node.id, %status, "exited; restarting in {backoff:?} ({} of {})", restarts + 1, restart.max_restarts);
+        s.restart_at = Some(Instant::now() + backoff);
+        return None;
+    }
+    if status.success() && !wants_restart {
+        tracing::info!(node = %s.node.id, "finished");
+        s.finished = true;
+        return None;
+    }
+    let status = status.to_string();
+    tracing::error!(node = %s.node.id, %status, "failed, and may not be restarted again");
+    Some(StopReason::NodeFailed { id: s.node.id.clone(), status })
+}
+
+fn finished(nodes: &[Supervised]) -> Option<StopReason> {
+    let mut sources = nodes.iter().filter(|s| s.node.is_source()).peekable();
+    if sources.peek().is_some() && sources.all(|s| s.finished) {
+        return Some(StopReason::SourcesFinished);
+    }
+    nodes.iter().all(|s| s.finished).then_some(StopReason::AllExited)
+}
+
+/// SIGTERM to every running node, SIGKILL to those still running after `grace`.
+fn shutdown(nodes: &mut [Supervised], grace: Duration) {
+    for process in nodes.iter().filter_map(|s| s.process.as_ref()) {
+        process.signal(Signal::SIGTERM);
+    }
+    let deadline = Instant::now() + grace;
+    while Instant::now() < deadline && nodes.iter_mut().any(|s| still_running(s)) {
+        std::thread::sleep(TICK);
+    }
+    for s in nodes.iter_mut() {
+        if let Some(mut process) = s.process.take() {
+            tracing::warn!(node = %s.node.id, "did not stop within {grace:?}; SIGKILL");
+            process.signal(Signal::SIGKILL);
+            s.last_exit = process.wait();
+        }
+    }
+}
+
+fn still_running(s: &mut Supervised) -> bool {
+    let Some(process) = s.process.as_mut() else { return false };
+    match process.try_wait() {
+        Some(status) => {
+            s.last_exit = Some(status);
+            s.process = None;
+            false
+        }
+        None => true,
+    }
+}
+
+fn summaries(nodes: &[Supervised]) -> Vec<NodeSummary> {
+    nodes
+        .iter()
+        .map(|s| NodeSummary {
+            id: s.node.id.clone(),
+            starts: s.starts,
+            last_exit: s.last_exit.map(|status| status.to_string()),
+        })
+        .collect()
+}

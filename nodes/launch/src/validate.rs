@@ -1,0 +1,383 @@
+//! Raw file to validated graph. Collects every error it finds, not just the first.
+
+use crate::diagnostic::Diagnostic;
+use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
+use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue};
+use graspflow_node::{PortSpec, Ports, ProgramInfo};
+use graspflow_transport::{default_max_payload_bytes, QueuePolicy};
+use serde_saphyr::{Location, Spanned};
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+use std::time::Duration;
+
+const DEFAULT_MAX_RESTARTS: u32 = 3;
+const DEFAULT_BACKOFF_SECS: f64 = 0.5;
+
+struct Checker<'a> {
+    catalog: &'a [ProgramInfo],
+    dir: &'a Path,
+    diagnostics: Vec<Diagnostic>,
+}
+
+/// Validates `raw`, read from `file`, against the programs of `catalog`.
+pub fn validate(raw: &RawPipeline, file: &Path, catalog: &[ProgramInfo]) -> Result<Graph, Vec<Diagnostic>> {
+    let dir = file.parent().unwrap_or(Path::new("."));
+    let mut checker = Checker { catalog, dir, diagnostics: Vec::new() };
+    checker.unique_ids(&raw.nodes);
+    let mut nodes: Vec<GraphNode> = raw.nodes.iter().filter_map(|node| checker.node(node, raw)).collect();
+    let topics = checker.topics(raw, &mut nodes);
+    if checker.diagnostics.is_empty() {
+        let name = raw.name.clone().unwrap_or_else(|| file_stem(file));
+        Ok(Graph { name, file: file.to_path_buf(), bus: raw.bus.clone(), nodes, topics })
+    } else {
+        Err(checker.diagnostics)
+    }
+}
+
+fn file_stem(file: &Path) -> String {
+    file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "pipeline".into())
+}
+
+impl Checker<'_> {
+    fn error(&mut self, at: &Location, message: impl Into<String>) {
+        self.diagnostics.push(Diagnostic::at(at, message));
+    }
+
+    fn unique_ids(&mut self, nodes: &[RawNode]) {
+        let mut seen = HashSet::new();
+        for node in nodes {
+            let id = &node.id.value;
+            if !seen.insert(id.as_str()) {
+                self.error(&node.id.referenced, format!("duplicate node id {id:?}"));
+            }
+            let valid =
+                !id.is_empty() && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            if !valid {
+                self.error(
+                    &node.id.referenced,
+                    format!("node id {id:?} may hold only letters, digits, '_' and '-'"),
+                );
+            }
+        }
+    }
+
+    fn node(&mut self, node: &RawNode, raw: &RawPipeline) -> Option<GraphNode> {
+        let (executable, program) = self.executable(node)?;
+        if let Some(program) = &program {
+            self.params(node, program);
+        }
+        let inputs = self.ports(node, &node.inputs, program.map(|p| p.inputs), "input", raw);
+        let outputs = self.ports(node, &node.outputs, program.map(|p| p.outputs), "output", raw);
+        let restart = self.restart(node);
+        let params = node.params.iter().map(|(k, v)| (k.clone(), v.value.clone())).collect();
+        let (inputs, outputs, restart) = (inputs?, outputs?, restart?);
+        Some(GraphNode {
+            id: node.id.value.clone(),
+            executable,
+            params,
+            inputs,
+            outputs,
+            restart,
+            host: node.host.clone(),
+        })
+    }
+
+    fn executable(&mut self, node: &RawNode) -> Option<(Executable, Option<ProgramInfo>)> {
+        let id = &node.id.value;
+        match (&node.program, &node.path) {
+            (Some(program), None) => match self.catalog.iter().find(|p| p.name == program.value) {
+                Some(info) => Some((Executable::Builtin(program.value.clone()), Some(*info))),
+                None => {
+                    let known: Vec<&str> = self.catalog.iter().map(|p| p.name).collect();
+                    let message = format!(
+                        "node {id}: no program {:?}; built-in programs: {}",
+                        program.value,
+                        known.join(", ")
+                    );
+                    self.error(&program.referenced, message);
+                    None
+                }
+            },
+            (None, Some(path)) => {
+                let resolved = self.dir.join(&path.value);
+                if resolved.is_file() {
+                    Some((Executable::Path(resolved), None))
+                } else {
+                    self.error(
+                        &path.referenced,
+                        format!("node {id}: no executable at {}", resolved.display()),
+                    );
+                    None
+                }
+            }
+            _ => {
+                self.error(
+                    &node.id.referenced,
+                    format!("node {id}: give exactly one of `program` and `path`"),
+                );
+                None
+            }
+        }
+    }
+
+    fn params(&mut self, node: &RawNode, program: &ProgramInfo) {
+        for (name, value) in &node.params {
+            let id = &node.id.value;
+            match program.param(name) {
+                None => {
+                    let known = program.param_names().join(", ");
+                    let message = format!(
+                        "node {id}: program {} takes no parameter {name:?} (it takes: {known})",
+                        program.name
+                    );
+                    self.error(&value.referenced, message);
+                }
+                Some(info) if !info.kind.accepts(&value.value) => {
+                    let message = format!(
+                        "node {id}: parameter {name} must be {}, not {}",
+                        info.kind.describe(),
+                        value.value
+                    );
+                    self.error(&value.referenced, message);
+                }
+                Some(_) => {}
+            }
+        }
+    }
+
+    fn ports(
+        &mut self,
+        node: &RawNode,
+        ports: &BTreeMap<String, RawPort>,
+        declared: Option<Ports>,
+        kind: &str,
+        raw: &RawPipeline,
+    ) -> Option<BTreeMap<String, PortSpec>> {
+        let mut out = BTreeMap::new();
+        let mut ok = true;
+        for (name, port) in ports {
+            match self.port(node, name, port, declared, kind, raw) {
+                Some(spec) => {
+                    out.insert(name.clone(), spec);
+                }
+                None => ok = false,
+            }
+        }
+        ok.then_some(out)
+    }
+
+    fn port(
+        &mut self,
+        node: &RawNode,
+        name: &str,
+        port: &RawPort,
+        declared: Option<Ports>,
+        kind: &str,
+        raw: &RawPipeline,
+    ) -> Option<PortSpec> {
+        let id = &node.id.value;
+        let fixed_type = match declared.map(|ports| ports.msg_type(name)) {
+            Some(Err(())) => {
+                let names = declared.map(|p| p.names()).unwrap_or_default();
+                self.error(
+                    &port.topic.referenced,
+                    format!("node {id}: its program has no {kind} {name:?} (it has: {names})"),
+                );
+                return None;
+            }
+            Some(Ok(fixed)) => fixed,
+            None => None,
+        };
+        let msg_type = self.port_type(id, name, port, fixed_type)?;
+        let topic = raw.topics.get(&port.topic.value);
+        let mut spec =
+            PortSpec::new(port.topic.value.clone(), msg_type, topic.map(|t| t.backend).unwrap_or_default());
+        spec.max_payload_bytes =
+            topic.and_then(|t| t.max_payload_bytes).unwrap_or_else(default_max_payload_bytes);
+        spec.queue = self.queue(id, name, port)?;
+        if !port.topic.value.starts_with('/') || port.topic.value.contains(['*', '$', '?', '#', ' ']) {
+            let message = format!(
+                "node {id}: topic {:?} must start with '/' and hold no '*', '$', '?', '#' or spaces",
+                port.topic.value
+            );
+            self.error(&port.topic.referenced, message);
+        }
+        Some(spec)
+    }
+
+    /// The port's type: the program's, the file's, or (inputs) to be inferred from the publisher.
+    fn port_type(&mut self, id: &str, name: &str, port: &RawPort, fixed: Option<&str>) -> Option<String> {
+        match (&port.msg_type, fixed) {
+            (Some(written), Some(fixed)) if written.value != fixed => {
+                self.error(
+                    &written.referenced,
+                    format!("node {id}: port {name} carries {fixed}, not {}", written.value),
+                );
+                None
+            }
+            (Some(written), _) if graspflow_schemas::type_info(&written.value).is_none() => {
+                let message = format!(
+                    "node {id}: unknown message type {:?} (`graspflow types` lists them)",
+                    written.value
+                );
+                self.error(&written.referenced, message);
+                None
+            }
+            (Some(written), _) => Some(written.value.clone()),
+            (None, Some(fixed)) => Some(fixed.to_string()),
+            (None, None) => Some(String::new()),
+        }
+    }
+
+    fn queue(&mut self, id: &str, name: &str, port: &RawPort) -> Option<QueuePolicy> {
+        match &port.queue {
+            None => Some(QueuePolicy::default()),
+            Some(RawQueue::Named(named)) if named.value == "keep_latest" => Some(QueuePolicy::KeepLatest),
+            Some(RawQueue::Depth(depth)) if depth.value > 0 => Some(QueuePolicy::Queue(depth.value as usize)),
+            Some(
+                RawQueue::Named(Spanned { referenced, .. }) | RawQueue::Depth(Spanned { referenced, .. }),
+            ) => {
+                self.error(
+                    referenced,
+                    format!("node {id}: input {name}: queue must be keep_latest or a depth of 1 or more"),
+                );
+                None
+            }
+        }
+    }
+
+    fn restart(&mut self, node: &RawNode) -> Option<Restart> {
+        let raw = &node.restart;
+        let backoff_secs = raw.backoff_secs.as_ref().map(|b| b.value).unwrap_or(DEFAULT_BACKOFF_SECS);
+        if !(backoff_secs.is_finite() && backoff_secs >= 0.0) {
+            let at = raw
+                .backoff_secs
+                .as_ref()
+                .map(|b| b.referenced.clone())
+                .unwrap_or_else(|| node.id.referenced.clone());
+            self.error(
+                &at,
+                format!("node {}: restart backoff_secs must be 0 or more, not {backoff_secs}", node.id.value),
+            );
+            return None;
+        }
+        let max_restarts = raw.max_restarts.unwrap_or(DEFAULT_MAX_RESTARTS);
+        Some(Restart { policy: raw.policy, max_restarts, backoff: Duration::from_secs_f64(backoff_secs) })
+    }
+
+    /// Wires outputs to inputs: one publisher per topic, matching types, no dangling inputs.
+    fn topics(&mut self, raw: &RawPipeline, nodes: &mut [GraphNode]) -> BTreeMap<String, GraphTopic> {
+        let mut topics = BTreeMap::new();
+        for node in nodes.iter() {
+            for (name, port) in &node.outputs {
+                self.publisher(raw, &mut topics, node, name, port);
+            }
+        }
+        for node in nodes.iter_mut() {
+            let id = node.id.clone();
+            for (name, port) in node.inputs.iter_mut() {
+                self.subscriber(raw, &mut topics, &id, name, port);
+            }
+        }
+        for (name, topic) in &raw.topics {
+            if !topics.contains_key(name) {
+                let at = raw.nodes.first().map(|n| n.id.referenced.clone()).unwrap_or(Location::UNKNOWN);
+                self.error(
+                    &at,
+                    format!("the topics section names {name:?} ({}), which no node uses", topic.backend),
+                );
+            }
+        }
+        topics
+    }
+
+    fn publisher(
+        &mut self,
+        raw: &RawPipeline,
+        topics: &mut BTreeMap<String, GraphTopic>,
+        node: &GraphNode,
+        name: &str,
+        port: &PortSpec,
+    ) {
+        let at = raw_port(raw, &node.id, Side::Output, name)
+            .map(|p| p.topic.referenced.clone())
+            .unwrap_or(Location::UNKNOWN);
+        if port.msg_type.is_empty() {
+            self.error(&at, format!("node {}: output {name} needs a `type`", node.id));
+            return;
+        }
+        if let Some(existing) = topics.get(&port.topic) {
+            let other = existing.publisher.clone().unwrap_or_default();
+            self.error(&at, format!("topic {} is published by both {other} and {}", port.topic, node.id));
+            return;
+        }
+        topics.insert(
+            port.topic.clone(),
+            GraphTopic {
+                name: port.topic.clone(),
+                msg_type: port.msg_type.clone(),
+                backend: port.backend,
+                publisher: Some(node.id.clone()),
+                subscribers: Vec::new(),
+            },
+        );
+    }
+
+    fn subscriber(
+        &mut self,
+        raw: &RawPipeline,
+        topics: &mut BTreeMap<String, GraphTopic>,
+        id: &str,
+        name: &str,
+        port: &mut PortSpec,
+    ) {
+        let Some(raw_input) = raw_port(raw, id, Side::Input, name) else { return };
+        let at = raw_input.topic.referenced.clone();
+        if let Some(topic) = topics.get_mut(&port.topic) {
+            if port.msg_type.is_empty() {
+                port.msg_type = topic.msg_type.clone();
+            } else if port.msg_type != topic.msg_type {
+                let publisher = topic.publisher.clone().unwrap_or_else(|| "outside".into());
+                let message = format!(
+                    "type mismatch on {}: node {id} input {name} expects {}, but {publisher} publishes {}",
+                    port.topic, port.msg_type, topic.msg_type
+                );
+                self.error(&at, message);
+            }
+            topic.subscribers.push(id.to_string());
+        } else if raw_input.external && !port.msg_type.is_empty() {
+            topics.insert(
+                port.topic.clone(),
+                GraphTopic {
+                    name: port.topic.clone(),
+                    msg_type: port.msg_type.clone(),
+                    backend: port.backend,
+                    publisher: None,
+                    subscribers: vec![id.to_string()],
+                },
+            );
+        } else if raw_input.external {
+            self.error(&at, format!("node {id}: external input {name} needs a `type`"));
+        } else {
+            let message = format!(
+                "node {id}: no node publishes {} (mark input {name} `external: true` if replay or another host feeds it)",
+                port.topic
+            );
+            self.error(&at, message);
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Side {
+    Input,
+    Output,
+}
+
+fn raw_port<'r>(raw: &'r RawPipeline, id: &str, side: Side, name: &str) -> Option<&'r RawPort> {
+    let node = raw.nodes.iter().find(|n| n.id.value == id)?;
+    match side {
+        Side::Input => node.inputs.get(name),
+        Side::Output => node.outputs.get(name),
+    }
+}

@@ -1,0 +1,95 @@
+//! What a node program declares about itself, so that a pipeline file can be checked before
+//! anything starts: its parameters (and what values they take) and its ports.
+
+/// The values a parameter accepts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamKind {
+    Any,
+    Bool,
+    String,
+    /// A number greater than zero (a rate, a duration).
+    PositiveNumber,
+    /// A whole number, zero or more (a count).
+    Count,
+}
+
+impl ParamKind {
+    pub fn accepts(&self, value: &serde_json::Value) -> bool {
+        match self {
+            Self::Any => true,
+            Self::Bool => value.is_boolean(),
+            Self::String => value.is_string(),
+            Self::PositiveNumber => value.as_f64().is_some_and(|v| v > 0.0 && v.is_finite()),
+            Self::Count => value.as_u64().is_some(),
+        }
+    }
+
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Self::Any => "any value",
+            Self::Bool => "true or false",
+            Self::String => "a string",
+            Self::PositiveNumber => "a number greater than 0",
+            Self::Count => "a whole number, 0 or more",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamInfo {
+    pub name: &'static str,
+    pub kind: ParamKind,
+    pub doc: &'static str,
+}
+
+/// A port a program has, and the message type it carries (`None`: whatever the file says).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PortInfo {
+    pub name: &'static str,
+    pub msg_type: Option<&'static str>,
+}
+
+/// The ports of one side of a program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ports {
+    /// Exactly these.
+    Fixed(&'static [PortInfo]),
+    /// Any names, any types (relays, recorders).
+    Any,
+}
+
+impl Ports {
+    /// `Err` when the program has no port of this name; `Ok(None)` when it fixes no type.
+    pub fn msg_type(&self, port: &str) -> Result<Option<&'static str>, ()> {
+        match self {
+            Self::Any => Ok(None),
+            Self::Fixed(ports) => ports.iter().find(|p| p.name == port).map(|p| p.msg_type).ok_or(()),
+        }
+    }
+
+    pub fn names(&self) -> String {
+        match self {
+            Self::Any => "any".into(),
+            Self::Fixed(ports) => ports.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProgramInfo {
+    pub name: &'static str,
+    pub summary: &'static str,
+    pub params: &'static [ParamInfo],
+    pub inputs: Ports,
+    pub outputs: Ports,
+}
+
+impl ProgramInfo {
+    pub fn param(&self, name: &str) -> Option<&'static ParamInfo> {
+        self.params.iter().find(|p| p.name == name)
+    }
+
+    pub fn param_names(&self) -> Vec<&'static str> {
+        self.params.iter().map(|p| p.name).collect()
+    }
+}
