@@ -5,11 +5,54 @@ mod doctor;
 mod examples;
 mod pipeline_cmds;
 mod programs;
+mod topic;
 
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+#[derive(Subcommand, Debug)]
+enum TopicCommand {
+    /// The topics with a live publisher, their types and backends.
+    List {
+        #[command(flatten)]
+        target: topic::Target,
+    },
+    /// Print the messages of a topic, decoded (images summarised).
+    Echo {
+        topic: String,
+        /// Stop after this many messages.
+        #[arg(long)]
+        count: Option<u64>,
+        /// One JSON object per line.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        target: topic::Target,
+    },
+    /// The rate of a topic: mean, min, max and std dev of the period.
+    Hz {
+        topic: String,
+        #[arg(long, default_value_t = 100)]
+        window: usize,
+        /// Stop after this many seconds.
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
+        #[command(flatten)]
+        target: topic::Target,
+    },
+    /// The bandwidth of a topic.
+    Bw {
+        topic: String,
+        #[arg(long, default_value_t = 100)]
+        window: usize,
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
+        #[command(flatten)]
+        target: topic::Target,
+    },
+}
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum GraphFormat {
@@ -70,6 +113,11 @@ enum Command {
         #[arg(long, default_value_t = 5.0)]
         grace: f64,
     },
+    /// Watch the topics of a running graph.
+    Topic {
+        #[command(subcommand)]
+        command: TopicCommand,
+    },
     /// Print the JSON schema of pipeline files (committed as pipelines/pipeline.schema.json).
     Schema,
     /// List the message types, or print the ROS 2 definition of one.
@@ -129,6 +177,16 @@ fn run(command: Command) -> Result<ExitCode> {
             };
             pipeline_cmds::run(args)?
         }
+        Command::Topic { command } => match command {
+            TopicCommand::List { target } => topic::list(&target)?,
+            TopicCommand::Echo { topic, count, json, target } => topic::echo(&target, &topic, count, json)?,
+            TopicCommand::Hz { topic, window, duration_secs, target } => {
+                topic::hz(&target, &topic, window, duration_secs)?
+            }
+            TopicCommand::Bw { topic, window, duration_secs, target } => {
+                topic::bw(&target, &topic, window, duration_secs)?
+            }
+        },
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {

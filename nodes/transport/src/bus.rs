@@ -1,14 +1,17 @@
 //! [`Bus`]: a process's way onto the graph. Backends start on the first topic that needs them.
 
 use crate::config::{Backend, BusConfig, QueuePolicy, TopicConfig};
+use crate::discovery::{self, TopicListing};
 use crate::error::{BackendStartError, PublisherCreateError, SubscriberCreateError};
 use crate::iceoryx_link::{self, IoxNode, IoxPublisher, IoxSubscriber};
 use crate::inbox::Inbox;
 use crate::publisher::{PubLink, Publisher, RawPublisher};
 use crate::subscriber::{RawSubscriber, SubLink, Subscriber};
+use crate::wire::new_publisher_id;
 use crate::zenoh_link::{self, Session};
 use graspflow_schemas::Message;
 use std::sync::{Arc, Mutex, PoisonError};
+use std::time::Duration;
 
 /// The publishers and subscribers of one process, over zenoh and iceoryx2.
 pub struct Bus {
@@ -75,9 +78,13 @@ impl Bus {
         };
         let port =
             |reason| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, reason };
+        let publisher_id = new_publisher_id();
         let link = match topic.backend {
             Backend::Zenoh => {
-                PubLink::Zenoh(zenoh_link::publisher(&self.zenoh().map_err(start)?, &address).map_err(port)?)
+                let session = self.zenoh().map_err(start)?;
+                let publisher = zenoh_link::publisher(&session, &address).map_err(port)?;
+                let key = discovery::token_key(&self.config.prefix, &topic.name, type_hash, publisher_id);
+                PubLink::Zenoh { publisher, _token: discovery::declare(&session, key).map_err(port)? }
             }
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
@@ -85,7 +92,7 @@ impl Bus {
                 PubLink::Iceoryx2(Box::new(publisher.map_err(port)?))
             }
         };
-        Ok(RawPublisher::new(topic.clone(), type_hash, link))
+        Ok(RawPublisher::new(topic.clone(), type_hash, publisher_id, link))
     }
 
     pub fn subscriber<T: Message>(
@@ -134,5 +141,15 @@ impl Bus {
             }
         };
         Ok(RawSubscriber::new(topic.clone(), policy, link))
+    }
+
+    /// The topics under this bus's prefix: zenoh ones with a live publisher (asked of the
+    /// network for up to `timeout`), and this host's iceoryx2 services.
+    pub fn list_topics(&self, timeout: Duration) -> Result<Vec<TopicListing>, BackendStartError> {
+        let session = self.zenoh()?;
+        let mut topics = discovery::zenoh_topics(&session, &self.config.prefix, timeout)
+            .map_err(|reason| BackendStartError { backend: Backend::Zenoh, reason })?;
+        topics.extend(discovery::iceoryx2_topics(&self.config.prefix));
+        Ok(topics)
     }
 }

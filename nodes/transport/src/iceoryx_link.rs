@@ -82,6 +82,20 @@ pub fn cleanup_dead_nodes() -> u64 {
     removed
 }
 
+/// The names of all publish-subscribe services on this host.
+pub(crate) fn service_names() -> Vec<String> {
+    use iceoryx2::service::static_config::messaging_pattern::MessagingPattern as StaticPattern;
+    use iceoryx2::service::Service as _;
+    let mut names = Vec::new();
+    let _ = Svc::list(&Config::default(), |details| {
+        if matches!(details.static_details.messaging_pattern(), StaticPattern::PublishSubscribe(_)) {
+            names.push(details.static_details.name().to_string());
+        }
+        CallbackProgression::Continue
+    });
+    names
+}
+
 fn service_name(name: &str) -> Result<ServiceName, String> {
     ServiceName::new(name).map_err(|err| format!("service name {name:?}: {err:?}"))
 }

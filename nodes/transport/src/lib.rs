@@ -15,6 +15,7 @@
 
 mod bus;
 mod config;
+mod discovery;
 mod error;
 mod iceoryx_link;
 mod inbox;
@@ -31,6 +32,7 @@ pub use config::{
     default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, QueuePolicy, TopicConfig, ZenohConfig,
     ZenohMode,
 };
+pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
 pub use iceoryx_link::cleanup_dead_nodes;
 pub use publisher::{Publisher, RawPublisher};

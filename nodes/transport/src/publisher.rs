@@ -3,7 +3,7 @@
 use crate::config::{Backend, TopicConfig};
 use crate::error::PublishError;
 use crate::iceoryx_link::IoxPublisher;
-use crate::wire::{new_publisher_id, WireHeader};
+use crate::wire::WireHeader;
 use crate::zenoh_link::{self, ZenohPublisher};
 use graspflow_schemas::Message;
 use std::marker::PhantomData;
@@ -11,7 +11,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 #[derive(Debug)]
 pub(crate) enum PubLink {
-    Zenoh(ZenohPublisher),
+    /// The token announces the publisher to `graspflow topic list` for as long as it lives.
+    Zenoh {
+        publisher: ZenohPublisher,
+        _token: zenoh::liveliness::LivelinessToken,
+    },
     Iceoryx2(Box<IoxPublisher>),
 }
 
@@ -26,8 +30,8 @@ pub struct RawPublisher {
 }
 
 impl RawPublisher {
-    pub(crate) fn new(topic: TopicConfig, type_hash: u64, link: PubLink) -> Self {
-        Self { topic, type_hash, publisher_id: new_publisher_id(), next_seq: AtomicU64::new(0), link }
+    pub(crate) fn new(topic: TopicConfig, type_hash: u64, publisher_id: u64, link: PubLink) -> Self {
+        Self { topic, type_hash, publisher_id, next_seq: AtomicU64::new(0), link }
     }
 
     pub fn topic(&self) -> &str {
@@ -42,7 +46,7 @@ impl RawPublisher {
     pub fn publish_bytes(&self, payload: Vec<u8>) -> Result<(), PublishError> {
         let header = self.next_header(payload.len())?;
         let sent = match &self.link {
-            PubLink::Zenoh(publisher) => zenoh_link::put(publisher, payload, &header.to_bytes()),
+            PubLink::Zenoh { publisher, .. } => zenoh_link::put(publisher, payload, &header.to_bytes()),
             PubLink::Iceoryx2(publisher) => publisher.send(header, &payload),
         };
         sent.map_err(|reason| self.send_error(reason))
@@ -51,7 +55,7 @@ impl RawPublisher {
     /// Sends a borrowed payload: on iceoryx2 one copy into shared memory, on zenoh into a buffer.
     pub fn publish_slice(&self, payload: &[u8]) -> Result<(), PublishError> {
         match &self.link {
-            PubLink::Zenoh(_) => self.publish_bytes(payload.to_vec()),
+            PubLink::Zenoh { .. } => self.publish_bytes(payload.to_vec()),
             PubLink::Iceoryx2(publisher) => {
                 let header = self.next_header(payload.len())?;
                 publisher.send(header, payload).map_err(|reason| self.send_error(reason))
@@ -69,7 +73,7 @@ impl RawPublisher {
         let header = self.next_header(len)?;
         let sent = match &self.link {
             PubLink::Iceoryx2(publisher) => publisher.send_with(header, len, fill),
-            PubLink::Zenoh(publisher) => {
+            PubLink::Zenoh { publisher, .. } => {
                 let mut payload = vec![0; len];
                 fill(&mut payload).and_then(|()| zenoh_link::put(publisher, payload, &header.to_bytes()))
             }
@@ -98,7 +102,7 @@ impl RawPublisher {
     /// Whether any subscriber is connected now (discovery takes a moment after a subscriber starts).
     pub fn has_subscribers(&self) -> bool {
         match &self.link {
-            PubLink::Zenoh(publisher) => zenoh_link::has_subscribers(publisher),
+            PubLink::Zenoh { publisher, .. } => zenoh_link::has_subscribers(publisher),
             PubLink::Iceoryx2(publisher) => publisher.has_subscribers(),
         }
     }
@@ -128,7 +132,7 @@ impl<T: Message> Publisher<T> {
             backend: self.raw.backend(),
             source,
         };
-        if let PubLink::Zenoh(_) = self.raw.link {
+        if let PubLink::Zenoh { .. } = self.raw.link {
             return self.raw.publish_bytes(message.encode().map_err(encode_error)?);
         }
         let len = message.encoded_len().map_err(encode_error)?;

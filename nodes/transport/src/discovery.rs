@@ -1,0 +1,76 @@
+//! Which topics live on the bus: zenoh publishers announce themselves with a liveliness token
+//! (`graspflow-topics/<prefix>/<topic>/<type>/<publisher id>`, `/` escaped as `%2F`); iceoryx2
+//! services are listed from shared memory.
+
+use crate::config::Backend;
+use crate::iceoryx_link;
+use crate::zenoh_link::Session;
+use std::collections::BTreeMap;
+use std::time::Duration;
+use zenoh::Wait;
+
+const ROOT: &str = "graspflow-topics";
+
+/// One topic seen on the bus.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TopicListing {
+    pub topic: String,
+    pub backend: Backend,
+    /// Known for zenoh topics; iceoryx2 topics tell their type with their samples.
+    pub msg_type: Option<String>,
+    /// Live zenoh publishers; `None` for iceoryx2.
+    pub publishers: Option<usize>,
+}
+
+fn escape(text: &str) -> String {
+    text.replace('%', "%25").replace('/', "%2F")
+}
+
+fn unescape(text: &str) -> String {
+    text.replace("%2F", "/").replace("%25", "%")
+}
+
+pub(crate) fn token_key(prefix: &str, topic: &str, type_hash: u64, publisher_id: u64) -> String {
+    let type_name =
+        graspflow_schemas::ALL_TYPES.iter().find(|t| t.hash == type_hash).map_or("unknown", |t| t.name);
+    format!("{ROOT}/{}/{}/{}/{publisher_id:016x}", escape(prefix), escape(topic), escape(type_name))
+}
+
+pub(crate) fn declare(session: &Session, key: String) -> Result<zenoh::liveliness::LivelinessToken, String> {
+    session.liveliness().declare_token(key).wait().map_err(|err| format!("liveliness token: {err}"))
+}
+
+/// The zenoh topics under `prefix` that have a live publisher.
+pub(crate) fn zenoh_topics(
+    session: &Session,
+    prefix: &str,
+    timeout: Duration,
+) -> Result<Vec<TopicListing>, String> {
+    let query = format!("{ROOT}/{}/**", escape(prefix));
+    let replies = session.liveliness().get(query).timeout(timeout).wait().map_err(|err| err.to_string())?;
+    let mut found: BTreeMap<(String, String), usize> = BTreeMap::new();
+    while let Ok(reply) = replies.recv() {
+        let Ok(sample) = reply.result() else { continue };
+        let parts: Vec<&str> = sample.key_expr().as_str().split('/').collect();
+        if let [_, _, topic, msg_type, _] = parts[..] {
+            *found.entry((unescape(topic), unescape(msg_type))).or_default() += 1;
+        }
+    }
+    let listing = found.into_iter().map(|((topic, msg_type), publishers)| TopicListing {
+        topic,
+        backend: Backend::Zenoh,
+        msg_type: Some(msg_type),
+        publishers: Some(publishers),
+    });
+    Ok(listing.collect())
+}
+
+/// The iceoryx2 publish-subscribe services under `prefix` on this host.
+pub(crate) fn iceoryx2_topics(prefix: &str) -> Vec<TopicListing> {
+    let start = format!("{}/", prefix.trim_matches('/'));
+    iceoryx_link::service_names()
+        .into_iter()
+        .filter_map(|name| name.strip_prefix(&start).map(|topic| format!("/{topic}")))
+        .map(|topic| TopicListing { topic, backend: Backend::Iceoryx2, msg_type: None, publishers: None })
+        .collect()
+}

@@ -1,0 +1,252 @@
+//! `graspflow topic list|echo|hz|bw`: watch a running graph from another terminal. Taps are
+//! ordinary subscribers with their own queues: they never slow the publishers down.
+
+use anyhow::{bail, Context as _, Result};
+use graspflow_launch::DEFAULT_RENDEZVOUS;
+use graspflow_transport::{
+    Backend, Bus, BusConfig, QueuePolicy, RawSample, RawSubscriber, TopicConfig, ZenohMode,
+};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+const POLL: Duration = Duration::from_millis(100);
+/// Arrays longer than this (image data) are summarised, not printed.
+const MAX_ARRAY: usize = 16;
+
+/// Where the graph is: a pipeline file, or a prefix and a rendezvous endpoint.
+#[derive(clap::Args, Debug)]
+pub struct Target {
+    /// Read prefix and rendezvous from this pipeline file.
+    #[arg(long)]
+    pipeline: Option<PathBuf>,
+    /// Key prefix of the graph (the pipeline's `bus.prefix`).
+    #[arg(long, default_value = "graspflow")]
+    prefix: String,
+    /// The launcher's zenoh endpoint.
+    #[arg(long, default_value = DEFAULT_RENDEZVOUS)]
+    connect: String,
+    /// zenoh or iceoryx2; found from this host's iceoryx2 services when absent.
+    #[arg(long, value_parser = parse_backend)]
+    backend: Option<Backend>,
+}
+
+fn parse_backend(text: &str) -> Result<Backend, String> {
+    match text {
+        "zenoh" => Ok(Backend::Zenoh),
+        "iceoryx2" => Ok(Backend::Iceoryx2),
+        other => Err(format!("unknown backend {other:?}: zenoh or iceoryx2")),
+    }
+}
+
+impl Target {
+    fn bus(&self) -> Result<Bus> {
+        let mut config = BusConfig { prefix: self.prefix.clone(), ..Default::default() };
+        let mut connect = vec![self.connect.clone()];
+        if let Some(file) = &self.pipeline {
+            let graph = crate::pipeline_cmds::load(file, &[])?;
+            config.prefix = graph.bus.prefix.clone();
+            config.iceoryx2 = graph.bus.iceoryx2.clone();
+            if !graph.bus.zenoh.listen.is_empty() {
+                connect = graph.bus.zenoh.listen.clone();
+            }
+        }
+        config.zenoh.mode = ZenohMode::Client;
+        config.zenoh.connect = connect;
+        config.zenoh.multicast_scouting = false;
+        Ok(Bus::new(format!("tap-{}", std::process::id()), config))
+    }
+
+    fn subscribe(&self, bus: &Bus, topic: &str) -> Result<RawSubscriber> {
+        let backend = match self.backend {
+            Some(backend) => backend,
+            None if has_iceoryx2_service(bus, topic) => Backend::Iceoryx2,
+            None => Backend::Zenoh,
+        };
+        Ok(bus.raw_subscriber(&TopicConfig::new(topic, backend), QueuePolicy::Queue(256))?)
+    }
+}
+
+fn has_iceoryx2_service(bus: &Bus, topic: &str) -> bool {
+    bus.list_topics(Duration::ZERO)
+        .map(|topics| topics.iter().any(|t| t.backend == Backend::Iceoryx2 && t.topic == topic))
+        .unwrap_or(false)
+}
+
+fn stop_flag() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&stop))?;
+    }
+    Ok(stop)
+}
+
+pub fn list(target: &Target) -> Result<()> {
+    let bus = target.bus()?;
+    let topics = bus.list_topics(Duration::from_secs(1))?;
+    if topics.is_empty() {
+        println!(
+            "no topics under prefix {:?} (is a pipeline running, and is --connect its rendezvous?)",
+            bus.config().prefix
+        );
+    }
+    for t in topics {
+        let publishers = t.publishers.map_or("-".to_string(), |n| n.to_string());
+        println!(
+            "{:<32} {:<40} {:<9} publishers: {publishers}",
+            t.topic,
+            t.msg_type.as_deref().unwrap_or("(from samples)"),
+            t.backend
+        );
+    }
+    Ok(())
+}
+
+/// Calls `each` for every sample until `count` samples, `duration`, or Ctrl-C.
+fn tap(
+    target: &Target,
+    topic: &str,
+    count: Option<u64>,
+    duration: Option<f64>,
+    mut each: impl FnMut(&RawSample) -> Result<()>,
+) -> Result<()> {
+    let bus = target.bus()?;
+    let mut subscriber = target.subscribe(&bus, topic)?;
+    let stop = stop_flag()?;
+    let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
+    let mut seen = 0;
+    while !stop.load(Ordering::Relaxed)
+        && count.is_none_or(|n| seen < n)
+        && deadline.is_none_or(|d| Instant::now() < d)
+    {
+        match subscriber.recv_timeout(POLL) {
+            Ok(Some(sample)) => {
+                each(&sample)?;
+                seen += 1;
+            }
+            Ok(None) => {}
+            Err(err) => eprintln!("warning: {err}"),
+        }
+    }
+    Ok(())
+}
+
+pub fn echo(target: &Target, topic: &str, count: Option<u64>, json: bool) -> Result<()> {
+    tap(target, topic, count, None, |sample| {
+        let Some(info) = graspflow_schemas::ALL_TYPES.iter().find(|t| t.hash == sample.header.type_hash)
+        else {
+            println!(
+                "({} bytes of an unknown type, hash {:016x})",
+                sample.payload.len(),
+                sample.header.type_hash
+            );
+            return Ok(());
+        };
+        let value =
+            summarise((info.decode_json)(&sample.payload).with_context(|| format!("decoding {topic}"))?);
+        if json {
+            println!("{}", serde_json::to_string(&value)?);
+        } else {
+            println!(
+                "# {} seq {}\n{}\n---",
+                info.name,
+                sample.header.seq,
+                serde_json::to_string_pretty(&value)?
+            );
+        }
+        Ok(())
+    })
+}
+
+fn summarise(value: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Array(items) if items.len() > MAX_ARRAY && items.iter().all(Value::is_number) => {
+            Value::String(format!("<{} values>", items.len()))
+        }
+        Value::Array(items) => Value::Array(items.into_iter().map(summarise).collect()),
+        Value::Object(map) => Value::Object(map.into_iter().map(|(k, v)| (k, summarise(v))).collect()),
+        other => other,
+    }
+}
+
+/// Arrival statistics over the last `window` samples.
+struct Window {
+    arrivals: std::collections::VecDeque<(Instant, usize)>,
+    window: usize,
+}
+
+impl Window {
+    fn push(&mut self, bytes: usize) {
+        self.arrivals.push_back((Instant::now(), bytes));
+        if self.arrivals.len() > self.window {
+            self.arrivals.pop_front();
+        }
+    }
+
+    fn periods(&self) -> Vec<f64> {
+        let times: Vec<Instant> = self.arrivals.iter().map(|(t, _)| *t).collect();
+        times.windows(2).map(|w| (w[1] - w[0]).as_secs_f64()).collect()
+    }
+}
+
+pub fn hz(target: &Target, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
+    rate_report(target, topic, window, duration, |w| {
+        let periods = w.periods();
+        if periods.is_empty() {
+            return "waiting for messages".into();
+        }
+        let mean = periods.iter().sum::<f64>() / periods.len() as f64;
+        let std = (periods.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / periods.len() as f64).sqrt();
+        let min = periods.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = periods.iter().copied().fold(0.0, f64::max);
+        format!(
+            "average rate: {:.3} Hz\n  min: {min:.4}s max: {max:.4}s std dev: {std:.5}s window: {}",
+            1.0 / mean,
+            periods.len() + 1
+        )
+    })
+}
+
+pub fn bw(target: &Target, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
+    rate_report(target, topic, window, duration, |w| {
+        let periods = w.periods();
+        if periods.is_empty() {
+            return "waiting for messages".into();
+        }
+        let span: f64 = periods.iter().sum();
+        let bytes: usize = w.arrivals.iter().skip(1).map(|(_, b)| b).sum();
+        let mean = w.arrivals.iter().map(|(_, b)| *b).sum::<usize>() as f64 / w.arrivals.len() as f64;
+        format!(
+            "{:.2} KB/s from {} messages\n  mean size: {:.0} B",
+            bytes as f64 / span / 1000.0,
+            w.arrivals.len(),
+            mean
+        )
+    })
+}
+
+fn rate_report(
+    target: &Target,
+    topic: &str,
+    window: usize,
+    duration: Option<f64>,
+    describe: impl Fn(&Window) -> String,
+) -> Result<()> {
+    if window < 2 {
+        bail!("--window must be 2 or more");
+    }
+    let mut w = Window { arrivals: Default::default(), window };
+    let mut last_print = Instant::now();
+    tap(target, topic, None, duration, |sample| {
+        w.push(sample.payload.len());
+        if last_print.elapsed() >= Duration::from_secs(1) {
+            println!("{}", describe(&w));
+            last_print = Instant::now();
+        }
+        Ok(())
+    })?;
+    println!("{}", describe(&w));
+    Ok(())
+}
