@@ -28,6 +28,9 @@ enum TopicCommand {
         /// One JSON object per line.
         #[arg(long)]
         json: bool,
+        /// Stop after this many seconds.
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
         #[command(flatten)]
         target: topic::Target,
     },
@@ -179,7 +182,9 @@ fn run(command: Command) -> Result<ExitCode> {
         }
         Command::Topic { command } => match command {
             TopicCommand::List { target } => topic::list(&target)?,
-            TopicCommand::Echo { topic, count, json, target } => topic::echo(&target, &topic, count, json)?,
+            TopicCommand::Echo { topic, count, json, duration_secs, target } => {
+                topic::echo(&target, &topic, count, duration_secs, json)?
+            }
             TopicCommand::Hz { topic, window, duration_secs, target } => {
                 topic::hz(&target, &topic, window, duration_secs)?
             }

@@ -27,7 +27,7 @@ pub struct Target {
     /// The launcher's zenoh endpoint.
     #[arg(long, default_value = DEFAULT_RENDEZVOUS)]
     connect: String,
-    /// zenoh or iceoryx2; found from this host's iceoryx2 services when absent.
+    /// zenoh or iceoryx2; both are watched when absent.
     #[arg(long, value_parser = parse_backend)]
     backend: Option<Backend>,
 }
@@ -58,20 +58,16 @@ impl Target {
         Ok(Bus::new(format!("tap-{}", std::process::id()), config))
     }
 
-    fn subscribe(&self, bus: &Bus, topic: &str) -> Result<RawSubscriber> {
-        let backend = match self.backend {
-            Some(backend) => backend,
-            None if has_iceoryx2_service(bus, topic) => Backend::Iceoryx2,
-            None => Backend::Zenoh,
+    /// One subscriber per backend that may carry the topic.
+    fn subscribe(&self, bus: &Bus, topic: &str) -> Result<Vec<RawSubscriber>> {
+        let backends = match self.backend {
+            Some(backend) => vec![backend],
+            None => vec![Backend::Zenoh, Backend::Iceoryx2],
         };
-        Ok(bus.raw_subscriber(&TopicConfig::new(topic, backend), QueuePolicy::Queue(256))?)
+        let subscribe =
+            |backend| bus.raw_subscriber(&TopicConfig::new(topic, backend), QueuePolicy::Queue(256));
+        Ok(backends.into_iter().map(subscribe).collect::<Result<_, _>>()?)
     }
-}
-
-fn has_iceoryx2_service(bus: &Bus, topic: &str) -> bool {
-    bus.list_topics(Duration::ZERO)
-        .map(|topics| topics.iter().any(|t| t.backend == Backend::Iceoryx2 && t.topic == topic))
-        .unwrap_or(false)
 }
 
 fn stop_flag() -> Result<Arc<AtomicBool>> {
@@ -112,28 +108,37 @@ fn tap(
     mut each: impl FnMut(&RawSample) -> Result<()>,
 ) -> Result<()> {
     let bus = target.bus()?;
-    let mut subscriber = target.subscribe(&bus, topic)?;
+    let mut subscribers = target.subscribe(&bus, topic)?;
     let stop = stop_flag()?;
     let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
+    let poll = POLL / subscribers.len().max(1) as u32;
     let mut seen = 0;
-    while !stop.load(Ordering::Relaxed)
-        && count.is_none_or(|n| seen < n)
-        && deadline.is_none_or(|d| Instant::now() < d)
-    {
-        match subscriber.recv_timeout(POLL) {
-            Ok(Some(sample)) => {
-                each(&sample)?;
-                seen += 1;
+    while !stop.load(Ordering::Relaxed) && deadline.is_none_or(|d| Instant::now() < d) {
+        for subscriber in &mut subscribers {
+            match subscriber.recv_timeout(poll) {
+                Ok(Some(sample)) => {
+                    each(&sample)?;
+                    seen += 1;
+                }
+                Ok(None) => {}
+                Err(err) => eprintln!("warning: {err}"),
             }
-            Ok(None) => {}
-            Err(err) => eprintln!("warning: {err}"),
+            if count.is_some_and(|n| seen >= n) {
+                return Ok(());
+            }
         }
     }
     Ok(())
 }
 
-pub fn echo(target: &Target, topic: &str, count: Option<u64>, json: bool) -> Result<()> {
-    tap(target, topic, count, None, |sample| {
+pub fn echo(
+    target: &Target,
+    topic: &str,
+    count: Option<u64>,
+    duration: Option<f64>,
+    json: bool,
+) -> Result<()> {
+    tap(target, topic, count, duration, |sample| {
         let Some(info) = graspflow_schemas::ALL_TYPES.iter().find(|t| t.hash == sample.header.type_hash)
         else {
             println!(

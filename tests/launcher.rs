@@ -1,0 +1,267 @@
+//! `graspflow run` end to end, with real node processes: messages flow and can be tapped from
+//! another process; a SIGKILLed node is restarted and the flow resumes; SIGINT leaves no node
+//! process and no iceoryx2 service behind; a crash-looping node ends the run with its name.
+
+use nix::sys::signal::{kill, Signal};
+use nix::unistd::Pid;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::time::{Duration, Instant};
+
+const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
+const DEADLINE: Duration = Duration::from_secs(40);
+
+struct Scenario {
+    dir: PathBuf,
+    prefix: String,
+    rendezvous: String,
+}
+
+impl Scenario {
+    fn new(name: &str) -> Self {
+        let prefix = format!("gf-test-{name}-{}", std::process::id());
+        let dir = std::env::temp_dir().join(&prefix);
+        std::fs::create_dir_all(&dir).expect("scratch dir");
+        let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
+        Self { dir, prefix, rendezvous }
+    }
+
+    /// A pipeline: counter -> echo (relay) -> sink, the relay's output over iceoryx2.
+    fn chain(&self, count: &str, relay_restart: &str) -> PathBuf {
+        let text = format!(
+            r#"bus:
+  prefix: {prefix}
+  zenoh: {{multicast_scouting: false, listen: ["{rendezvous}"]}}
+topics:
+  /relayed: {{backend: iceoryx2}}
+nodes:
+  - id: source
+    program: counter
+    params: {{rate_hz: 50{count}}}
+    outputs: {{count: {{topic: /count}}}}
+  - id: relay
+    program: echo
+    inputs: {{x: {{topic: /count}}}}
+    outputs: {{x: {{topic: /relayed, type: std_msgs/msg/Header}}}}
+    restart: {relay_restart}
+  - id: sink
+    program: sink
+    inputs: {{in: {{topic: /relayed}}}}
+"#,
+            prefix = self.prefix,
+            rendezvous = self.rendezvous,
+        );
+        self.write("chain.yaml", &text)
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.join(name);
+        std::fs::write(&path, text).expect("write pipeline");
+        path
+    }
+
+    fn launch(&self, pipeline: &Path, extra: &[&str]) -> (Child, Receiver<String>) {
+        let mut child = Command::new(GRASPFLOW)
+            .arg("run")
+            .arg(pipeline)
+            .args(["--run-dir", self.dir.join("runs").to_str().expect("utf-8")])
+            .args(extra)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start graspflow run");
+        let (tx, rx) = channel();
+        for stream in [
+            Box::new(child.stdout.take().expect("stdout")) as Box<dyn std::io::Read + Send>,
+            Box::new(child.stderr.take().expect("stderr")),
+        ] {
+            let tx = tx.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(stream).lines().map_while(Result::ok) {
+                    let _ = tx.send(line);
+                }
+            });
+        }
+        (child, rx)
+    }
+
+    fn tap(&self, args: &[&str]) -> std::process::Output {
+        Command::new(GRASPFLOW)
+            .arg("topic")
+            .args(args)
+            .args(["--prefix", &self.prefix, "--connect", &self.rendezvous])
+            .output()
+            .expect("run graspflow topic")
+    }
+}
+
+/// Waits for a line containing `needle`, returning it.
+fn expect_line(lines: &Receiver<String>, needle: &str) -> String {
+    let deadline = Instant::now() + DEADLINE;
+    while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+        match lines.recv_timeout(left) {
+            Ok(line) if line.contains(needle) => return line,
+            Ok(_) => {}
+            Err(_) => break,
+        }
+    }
+    panic!("no line containing {needle:?} within {DEADLINE:?}");
+}
+
+fn wait_exit(child: &mut Child) -> std::process::ExitStatus {
+    let deadline = Instant::now() + DEADLINE;
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            return status;
+        }
+        assert!(Instant::now() < deadline, "graspflow run did not exit");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn pid_in(line: &str) -> i32 {
+    let pid =
+        line.split("pid=").nth(1).and_then(|rest| rest.split_whitespace().next()).expect("pid= in line");
+    pid.parse().expect("pid")
+}
+
+fn alive(pid: i32) -> bool {
+    kill(Pid::from_raw(pid), None).is_ok()
+}
+
+#[test]
+fn a_finite_source_ends_the_run_with_a_summary() {
+    let s = Scenario::new("finite");
+    let (mut child, lines) = s.launch(&s.chain(", count: 40", "{policy: never}"), &[]);
+    expect_line(&lines, "every source node finished");
+    let status = wait_exit(&mut child);
+    assert!(status.success(), "{status}");
+    let logs = std::fs::read_dir(s.dir.join("runs"))
+        .expect("run dir")
+        .next()
+        .expect("one run")
+        .expect("entry")
+        .path();
+    for node in ["source", "relay", "sink"] {
+        assert!(logs.join(format!("{node}.log")).is_file(), "per-node log of {node}");
+    }
+}
+
+#[test]
+fn taps_see_the_flow_and_a_killed_node_is_restarted() {
+    let s = Scenario::new("restart");
+    let (mut child, lines) =
+        s.launch(&s.chain("", "{policy: on-failure, max_restarts: 3, backoff_secs: 0.1}"), &[]);
+    let relay_pid = pid_in(&expect_line(&lines, "started node=relay"));
+
+    let echoed = s.tap(&["echo", "/relayed", "--count", "3", "--json", "--for", "30"]);
+    assert!(echoed.status.success(), "{}", String::from_utf8_lossy(&echoed.stderr));
+    let text = String::from_utf8_lossy(&echoed.stdout);
+    // Images and long arrays are summarised; a header arrives whole.
+    assert_eq!(text.lines().filter(|l| l.contains("\"frame_id\"")).count(), 3, "{text}");
+
+    let hz = s.tap(&["hz", "/count", "--for", "2.5"]);
+    assert!(
+        String::from_utf8_lossy(&hz.stdout).contains("average rate"),
+        "{}",
+        String::from_utf8_lossy(&hz.stdout)
+    );
+
+    let listed = String::from_utf8_lossy(&s.tap(&["list"]).stdout).into_owned();
+    assert!(
+        listed.contains("/count") && listed.contains("std_msgs/msg/Header") && listed.contains("/relayed"),
+        "{listed}"
+    );
+
+    kill(Pid::from_raw(relay_pid), Signal::SIGKILL).expect("SIGKILL relay");
+    let restarted = pid_in(&expect_line(&lines, "started node=relay"));
+    assert_ne!(restarted, relay_pid);
+    let after = s.tap(&["echo", "/relayed", "--count", "2", "--json", "--for", "30"]);
+    let resumed = String::from_utf8_lossy(&after.stdout);
+    assert_eq!(resumed.lines().count(), 2, "the flow resumes after the restart: {resumed}");
+
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).expect("SIGINT launcher");
+    assert!(wait_exit(&mut child).success());
+}
+
+#[test]
+fn sigint_leaves_no_process_and_no_shared_memory_behind() {
+    let s = Scenario::new("sigint");
+    let (mut child, lines) = s.launch(&s.chain("", "{policy: always}"), &[]);
+    let pids: Vec<i32> = ["source", "relay", "sink"]
+        .iter()
+        .map(|n| pid_in(&expect_line(&lines, &format!("started node={n}"))))
+        .collect();
+    expect_line(&lines, "sink |  INFO sink received=");
+    kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).expect("SIGINT launcher");
+    assert!(wait_exit(&mut child).success());
+    for pid in pids {
+        assert!(!alive(pid), "node process {pid} outlived the launcher");
+    }
+    let config = graspflow_transport::BusConfig {
+        prefix: s.prefix.clone(),
+        zenoh: graspflow_transport::ZenohConfig { multicast_scouting: false, ..Default::default() },
+        ..Default::default()
+    };
+    let topics =
+        graspflow_transport::Bus::new("gf-test-probe", config).list_topics(Duration::ZERO).expect("list");
+    assert!(
+        topics.iter().all(|t| t.backend != graspflow_transport::Backend::Iceoryx2),
+        "left behind: {topics:?}"
+    );
+}
+
+#[test]
+fn a_crash_looping_node_stops_the_run_naming_it() {
+    let s = Scenario::new("crash");
+    let script = s.write("crash.sh", "#!/bin/sh\necho 'about to fail'\nexit 3\n");
+    std::fs::set_permissions(&script, std::os::unix::fs::PermissionsExt::from_mode(0o755)).expect("chmod");
+    let pipeline = s.write(
+        "crash.yaml",
+        &format!(
+            r#"bus: {{prefix: {}, zenoh: {{multicast_scouting: false, listen: ["{}"]}}}}
+nodes:
+  - id: flaky
+    path: ./crash.sh
+    restart: {{policy: on-failure, max_restarts: 2, backoff_secs: 0.05}}
+"#,
+            s.prefix, s.rendezvous
+        ),
+    );
+    let output = Command::new(GRASPFLOW)
+        .arg("run")
+        .arg(&pipeline)
+        .args(["--run-dir", s.dir.join("runs").to_str().expect("utf-8")])
+        .output()
+        .expect("run");
+    assert!(!output.status.success());
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("node flaky failed"), "{stderr}");
+    assert!(stdout.matches("flaky | about to fail").count() == 3, "first start and 2 restarts: {stdout}");
+}
+
+#[test]
+fn validate_and_graph_describe_the_pipeline() {
+    let s = Scenario::new("validate");
+    let pipeline = s.chain("", "{policy: never}");
+    let out = Command::new(GRASPFLOW).arg("validate").arg(&pipeline).output().expect("validate");
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("3 nodes, 2 topics"));
+    let out =
+        Command::new(GRASPFLOW).args(["graph", "--format", "dot"]).arg(&pipeline).output().expect("graph");
+    let dot = String::from_utf8_lossy(&out.stdout);
+    assert!(dot.contains("\"relay\" -> \"sink\"") && dot.contains("iceoryx2"), "{dot}");
+    let bad = s.write("bad.yaml", "nodes:\n  - id: a\n    program: counter\n    params: {rate_hz: -1}\n    outputs: {count: {topic: /x}}\n  - id: a\n    program: nope\n");
+    let out = Command::new(GRASPFLOW).arg("validate").arg(&bad).output().expect("validate");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.yaml:4:23")
+            && err.contains("duplicate node id")
+            && err.contains("no program \"nope\""),
+        "every error: {err}"
+    );
+}
