@@ -29,8 +29,7 @@ fn apply_one(raw: &mut RawPipeline, text: &str) -> Result<(), Diagnostic> {
         .iter_mut()
         .find(|n| n.id.value == node_id)
         .ok_or_else(|| usage(format!("--set {text:?}: the pipeline has no node {node_id:?}")))?;
-    let at =
-        node.params.get(param).map(|v| v.referenced.clone()).unwrap_or_else(|| node.id.referenced.clone());
-    node.params.insert(param.to_string(), Spanned::new(value, at.clone(), at));
+    let at = node.params.get(param).map(|v| v.referenced).unwrap_or_else(|| node.id.referenced);
+    node.params.insert(param.to_string(), Spanned::new(value, at, at));
     Ok(())
 }

@@ -177,7 +177,7 @@ impl Checker<'_> {
     ) -> Option<PortSpec> {
         let id = &node.id.value;
         let fixed_type = match declared.map(|ports| ports.msg_type(name)) {
-            Some(Err(())) => {
+            Some(None) => {
                 let names = declared.map(|p| p.names()).unwrap_or_default();
                 self.error(
                     &port.topic.referenced,
@@ -185,7 +185,7 @@ impl Checker<'_> {
                 );
                 return None;
             }
-            Some(Ok(fixed)) => fixed,
+            Some(Some(fixed)) => fixed,
             None => None,
         };
         let msg_type = self.port_type(id, name, port, fixed_type)?;
@@ -250,11 +250,7 @@ impl Checker<'_> {
         let raw = &node.restart;
         let backoff_secs = raw.backoff_secs.as_ref().map(|b| b.value).unwrap_or(DEFAULT_BACKOFF_SECS);
         if !(backoff_secs.is_finite() && backoff_secs >= 0.0) {
-            let at = raw
-                .backoff_secs
-                .as_ref()
-                .map(|b| b.referenced.clone())
-                .unwrap_or_else(|| node.id.referenced.clone());
+            let at = raw.backoff_secs.as_ref().map(|b| b.referenced).unwrap_or_else(|| node.id.referenced);
             self.error(
                 &at,
                 format!("node {}: restart backoff_secs must be 0 or more, not {backoff_secs}", node.id.value),
@@ -281,7 +277,7 @@ impl Checker<'_> {
         }
         for (name, topic) in &raw.topics {
             if !topics.contains_key(name) {
-                let at = raw.nodes.first().map(|n| n.id.referenced.clone()).unwrap_or(Location::UNKNOWN);
+                let at = raw.nodes.first().map(|n| n.id.referenced).unwrap_or(Location::UNKNOWN);
                 self.error(
                     &at,
                     format!("the topics section names {name:?} ({}), which no node uses", topic.backend),
@@ -300,7 +296,7 @@ impl Checker<'_> {
         port: &PortSpec,
     ) {
         let at = raw_port(raw, &node.id, Side::Output, name)
-            .map(|p| p.topic.referenced.clone())
+            .map(|p| p.topic.referenced)
             .unwrap_or(Location::UNKNOWN);
         if port.msg_type.is_empty() {
             self.error(&at, format!("node {}: output {name} needs a `type`", node.id));
@@ -332,7 +328,7 @@ impl Checker<'_> {
         port: &mut PortSpec,
     ) {
         let Some(raw_input) = raw_port(raw, id, Side::Input, name) else { return };
-        let at = raw_input.topic.referenced.clone();
+        let at = raw_input.topic.referenced;
         if let Some(topic) = topics.get_mut(&port.topic) {
             if port.msg_type.is_empty() {
                 port.msg_type = topic.msg_type.clone();

@@ -59,11 +59,11 @@ pub enum Ports {
 }
 
 impl Ports {
-    /// `Err` when the program has no port of this name; `Ok(None)` when it fixes no type.
-    pub fn msg_type(&self, port: &str) -> Result<Option<&'static str>, ()> {
+    /// `None` when the program has no port of this name; `Some(None)` when it fixes no type.
+    pub fn msg_type(&self, port: &str) -> Option<Option<&'static str>> {
         match self {
-            Self::Any => Ok(None),
-            Self::Fixed(ports) => ports.iter().find(|p| p.name == port).map(|p| p.msg_type).ok_or(()),
+            Self::Any => Some(None),
+            Self::Fixed(ports) => ports.iter().find(|p| p.name == port).map(|p| p.msg_type),
         }
     }
 
