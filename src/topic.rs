@@ -111,11 +111,12 @@ fn tap(
     let mut subscribers = target.subscribe(&bus, topic)?;
     let stop = stop_flag()?;
     let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
-    let poll = POLL / subscribers.len().max(1) as u32;
+    // Watching two backends, wait briefly on each in turn, so a sample is timed when it comes.
+    let wait = if subscribers.len() > 1 { Duration::from_millis(1) } else { POLL };
     let mut seen = 0;
     while !stop.load(Ordering::Relaxed) && deadline.is_none_or(|d| Instant::now() < d) {
         for subscriber in &mut subscribers {
-            match subscriber.recv_timeout(poll) {
+            match subscriber.recv_timeout(wait) {
                 Ok(Some(sample)) => {
                     each(&sample)?;
                     seen += 1;
