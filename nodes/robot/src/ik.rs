@@ -1,0 +1,117 @@
+//! Position inverse kinematics of one arm's tool point: damped least squares on a numerical
+//! Jacobian, every step kept inside the joint limits and NAOqi's elbow anti-collision limits.
+
+use crate::anticollision::elbow_roll_limits;
+use crate::pepper::{Arm, ArmAngles, Pepper, ARM_JOINTS};
+use crate::tool::ToolPoint;
+use nalgebra::{Matrix3, Point3, SMatrix, Vector3};
+
+const ELBOW_YAW: usize = 2;
+const ELBOW_ROLL: usize = 3;
+const MAX_ITERATIONS: usize = 300;
+const DAMPING: f64 = 0.02;
+const STEP_RAD: f64 = 1e-6;
+
+/// How close a solution must come, metres.
+pub const TOLERANCE_M: f64 = 1e-4;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{arm:?} arm cannot reach ({x:.3}, {y:.3}, {z:.3}) m with its {tool} point within its limits; closest {residual_mm:.1} mm away")]
+pub struct Unreachable {
+    pub arm: Arm,
+    pub tool: ToolPoint,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub residual_mm: f64,
+}
+
+/// Angles that put `tool` of `arm` at `torso_from_target`, starting from `seed` and, if that
+/// fails, from a few spread-out postures.
+pub fn solve(
+    pepper: &Pepper,
+    arm: Arm,
+    tool: ToolPoint,
+    torso_from_target: &Point3<f64>,
+    seed: &ArmAngles,
+) -> Result<ArmAngles, Unreachable> {
+    let mut best: Option<(ArmAngles, f64)> = None;
+    for start in std::iter::once(*seed).chain(spread_seeds(arm)) {
+        let (angles, residual) = descend(pepper, arm, tool, torso_from_target, start);
+        if residual < TOLERANCE_M {
+            return Ok(angles);
+        }
+        if best.is_none_or(|(_, r)| residual < r) {
+            best = Some((angles, residual));
+        }
+    }
+    let residual_mm = best.map_or(f64::INFINITY, |(_, r)| r * 1000.0);
+    let [x, y, z] = [torso_from_target.x, torso_from_target.y, torso_from_target.z];
+    Err(Unreachable { arm, tool, x, y, z, residual_mm })
+}
+
+/// Postures spread over the workspace in front of the robot.
+fn spread_seeds(arm: Arm) -> impl Iterator<Item = ArmAngles> {
+    let side = if arm == Arm::Left { 1.0 } else { -1.0 };
+    [
+        [0.5, 0.3, -1.0, -0.8, 0.0],
+        [0.0, 0.1, -1.5, -0.3, 0.0],
+        [1.0, 0.6, -0.5, -1.2, 0.0],
+        [0.3, 0.9, 0.0, -0.5, 0.0],
+    ]
+    .into_iter()
+    .map(move |[sp, sr, ey, er, wy]| [sp, sr * side, ey * side, er * side, wy])
+}
+
+fn descend(
+    pepper: &Pepper,
+    arm: Arm,
+    tool: ToolPoint,
+    target: &Point3<f64>,
+    start: ArmAngles,
+) -> (ArmAngles, f64) {
+    let limits = pepper.limits(arm);
+    let mut angles = clamp(arm, &limits, start);
+    for _ in 0..MAX_ITERATIONS {
+        let error = target - pepper.torso_from_hand(arm, &angles, tool);
+        if error.norm() < TOLERANCE_M * 0.1 {
+            break;
+        }
+        let jacobian = jacobian(pepper, arm, tool, &angles);
+        let damped = jacobian * jacobian.transpose() + Matrix3::identity() * DAMPING * DAMPING;
+        let Some(inverse) = damped.try_inverse() else { break };
+        let step = jacobian.transpose() * inverse * error;
+        let next: ArmAngles = std::array::from_fn(|i| angles[i] + step[i]);
+        angles = clamp(arm, &limits, next);
+    }
+    let residual = (target - pepper.torso_from_hand(arm, &angles, tool)).norm();
+    (angles, residual)
+}
+
+fn jacobian(pepper: &Pepper, arm: Arm, tool: ToolPoint, angles: &ArmAngles) -> SMatrix<f64, 3, ARM_JOINTS> {
+    let here = pepper.torso_from_hand(arm, angles, tool);
+    let mut jacobian = SMatrix::<f64, 3, ARM_JOINTS>::zeros();
+    for joint in 0..ARM_JOINTS {
+        let mut moved = *angles;
+        moved[joint] += STEP_RAD;
+        let column: Vector3<f64> = (pepper.torso_from_hand(arm, &moved, tool) - here) / STEP_RAD;
+        jacobian.set_column(joint, &column);
+    }
+    jacobian
+}
+
+/// Joint limits first, then the elbow roll range that the elbow yaw allows.
+pub fn clamp(arm: Arm, limits: &[(f64, f64); ARM_JOINTS], angles: ArmAngles) -> ArmAngles {
+    let mut clamped: ArmAngles = std::array::from_fn(|i| angles[i].clamp(limits[i].0, limits[i].1));
+    let (min, max) = elbow_roll_limits(arm, clamped[ELBOW_YAW]);
+    clamped[ELBOW_ROLL] = clamped[ELBOW_ROLL].clamp(min, max);
+    clamped
+}
+
+/// Whether `angles` respect the joint limits and the elbow anti-collision limits.
+pub fn within_limits(pepper: &Pepper, arm: Arm, angles: &ArmAngles) -> bool {
+    let limits = pepper.limits(arm);
+    let joints_ok = angles.iter().zip(limits).all(|(a, (lo, hi))| (lo..=hi).contains(a));
+    let (min, max) = elbow_roll_limits(arm, angles[ELBOW_YAW]);
+    joints_ok && (min..=max).contains(&angles[ELBOW_ROLL])
+}

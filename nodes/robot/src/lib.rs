@@ -1,0 +1,19 @@
+//! Robot descriptions and kinematics. The robot is read from a URDF at run time
+//! (`models/pepper/pepper.urdf` by default), so another robot with a URDF fits the same code.
+//!
+//! - [`Description`] and [`Chain`]: the joints from a root link to a tip link, and forward
+//!   kinematics of a chain (`root_from_tip`).
+//! - [`Pepper`]: both arms to a named [`ToolPoint`] (`torso_from_hand`), and the bottom camera
+//!   (`torso_from_camera`). Frames: torso, x forward, y left, z up; metres and radians.
+//! - [`anticollision`]: NAOqi's elbow limits as a function of elbow yaw.
+//! - [`ik`]: position IK of a tool point within joint and anti-collision limits.
+
+pub mod anticollision;
+mod chain;
+pub mod ik;
+mod pepper;
+mod tool;
+
+pub use chain::{Chain, ChainJoint, Description, DescriptionError, Revolute};
+pub use pepper::{default_urdf, Arm, ArmAngles, Pepper, ARM_JOINTS};
+pub use tool::ToolPoint;

@@ -1,0 +1,96 @@
+//! Pepper's arms, head and bottom camera, built from its URDF.
+
+use crate::chain::{Chain, Description, DescriptionError};
+use crate::tool::ToolPoint;
+use nalgebra::{Isometry3, Point3};
+use std::path::{Path, PathBuf};
+
+/// The number of joints that place the hand (the hand's opening is a sixth value).
+pub const ARM_JOINTS: usize = 5;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Arm {
+    Left,
+    Right,
+}
+
+impl Arm {
+    /// Shoulder pitch, shoulder roll, elbow yaw, elbow roll, wrist yaw, then the hand.
+    pub fn joint_names(&self) -> [&'static str; ARM_JOINTS + 1] {
+        match self {
+            Self::Left => {
+                ["LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand"]
+            }
+            Self::Right => {
+                ["RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand"]
+            }
+        }
+    }
+
+    fn wrist_link(&self) -> &'static str {
+        match self {
+            Self::Left => "l_wrist",
+            Self::Right => "r_wrist",
+        }
+    }
+}
+
+/// The joint angles (radians) that place one arm's hand.
+pub type ArmAngles = [f64; ARM_JOINTS];
+
+/// Pepper's kinematics: forward kinematics of both arms to a tool point, and of the camera.
+#[derive(Clone, Debug)]
+pub struct Pepper {
+    left: Chain,
+    right: Chain,
+    camera: Chain,
+}
+
+/// The committed description, relative to the workspace root.
+pub fn default_urdf() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pepper/pepper.urdf")
+}
+
+impl Pepper {
+    pub fn load(urdf: &Path) -> Result<Self, DescriptionError> {
+        let description = Description::load(urdf)?;
+        Ok(Self {
+            left: description.chain("torso", Arm::Left.wrist_link())?,
+            right: description.chain("torso", Arm::Right.wrist_link())?,
+            camera: description.chain("torso", "CameraBottom_optical_frame")?,
+        })
+    }
+
+    pub fn arm(&self, arm: Arm) -> &Chain {
+        match arm {
+            Arm::Left => &self.left,
+            Arm::Right => &self.right,
+        }
+    }
+
+    /// The wrist frame in the torso frame.
+    pub fn torso_from_wrist(&self, arm: Arm, angles: &ArmAngles) -> Isometry3<f64> {
+        self.arm(arm).root_from_tip(angles)
+    }
+
+    /// Where the tool point is, in the torso frame, metres.
+    pub fn torso_from_hand(&self, arm: Arm, angles: &ArmAngles, tool: ToolPoint) -> Point3<f64> {
+        self.torso_from_wrist(arm, angles) * Point3::from(tool.wrist_from_tool())
+    }
+
+    /// The bottom camera's optical frame (z forward, x right, y down) in the torso frame.
+    pub fn torso_from_camera(&self, head_yaw_rad: f64, head_pitch_rad: f64) -> Isometry3<f64> {
+        self.camera.root_from_tip(&[head_yaw_rad, head_pitch_rad])
+    }
+
+    /// Joint limits of one arm's five placing joints, `(lower, upper)` radians.
+    pub fn limits(&self, arm: Arm) -> [(f64, f64); ARM_JOINTS] {
+        let mut limits = [(0.0, 0.0); ARM_JOINTS];
+        for (slot, joint) in limits.iter_mut().zip(self.arm(arm).movable()) {
+            if let Some(revolute) = &joint.motion {
+                *slot = (revolute.lower_rad, revolute.upper_rad);
+            }
+        }
+        limits
+    }
+}
