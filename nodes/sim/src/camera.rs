@@ -49,7 +49,7 @@ impl Intrinsics {
     pub fn undistort(&self, pixel: Point2<f64>) -> (f64, f64) {
         let (xd, yd) = ((pixel.x - self.cx) / self.fx, (pixel.y - self.cy) / self.fy);
         let (mut x, mut y) = (xd, yd);
-        for _ in 0..20 {
+        for _ in 0..10 {
             let r2 = x * x + y * y;
             let radial = 1.0 + self.k1 * r2 + self.k2 * r2 * r2;
             let dx = 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x);

@@ -49,17 +49,23 @@ enum Material {
 pub struct Renderer {
     pepper: Pepper,
     intrinsics: Intrinsics,
+    /// The optical-frame ray of every pixel centre: undistortion is iterative, so done once.
+    pixel_rays: Vec<Vector3<f64>>,
 }
 
 struct View<'a> {
     intrinsics: &'a Intrinsics,
+    pixel_rays: &'a [Vector3<f64>],
     torso_from_camera: Isometry3<f64>,
     cube: Option<Placement>,
 }
 
 impl Renderer {
     pub fn new(pepper: Pepper, intrinsics: Intrinsics) -> Self {
-        Self { pepper, intrinsics }
+        let (w, h) = (intrinsics.width as usize, intrinsics.height as usize);
+        let pixel_rays =
+            (0..w * h).map(|i| intrinsics.ray(Point2::new((i % w) as f64, (i / w) as f64))).collect();
+        Self { pepper, intrinsics, pixel_rays }
     }
 
     pub fn intrinsics(&self) -> &Intrinsics {
@@ -87,12 +93,12 @@ impl Renderer {
     ) -> Frame {
         let view = View {
             intrinsics: &self.intrinsics,
+            pixel_rays: &self.pixel_rays,
             torso_from_camera: self.pepper.torso_from_camera(head_yaw_rad, head_pitch_rad),
             cube,
         };
         let (w, h) = (self.intrinsics.width as usize, self.intrinsics.height as usize);
-        let materials: Vec<Material> =
-            (0..w * h).map(|i| view.trace(Point2::new((i % w) as f64, (i / w) as f64))).collect();
+        let materials: Vec<Material> = view.pixel_rays.iter().map(|ray| view.trace_ray(ray)).collect();
         let mut noise = Noise::new(seed);
         let mut rgb = Vec::with_capacity(w * h * 3);
         let mut mark_area_px = 0.0;
@@ -129,7 +135,11 @@ fn is_edge(materials: &[Material], w: usize, h: usize, i: usize) -> bool {
 
 impl View<'_> {
     fn trace(&self, pixel: Point2<f64>) -> Material {
-        let direction = self.torso_from_camera.rotation * self.intrinsics.ray(pixel);
+        self.trace_ray(&self.intrinsics.ray(pixel))
+    }
+
+    fn trace_ray(&self, camera_ray: &Vector3<f64>) -> Material {
+        let direction = self.torso_from_camera.rotation * camera_ray;
         let origin = Point3::from(self.torso_from_camera.translation.vector);
         let cube_hit = self.cube.as_ref().and_then(|cube| hit_cube(cube, &origin, &direction));
         if let Some(material) = cube_hit {
@@ -216,12 +226,13 @@ fn shade(material: Material) -> [f64; 3] {
     }
 }
 
-/// splitmix64 with Box-Muller: seeded, so the same seed gives the same bytes.
-struct Noise(u64);
+/// splitmix64 with Box-Muller (both values of each pair used): seeded, so the same seed gives
+/// the same bytes.
+struct Noise(u64, Option<f64>);
 
 impl Noise {
     fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(seed, None)
     }
 
     fn uniform(&mut self) -> f64 {
@@ -233,8 +244,12 @@ impl Noise {
     }
 
     fn gaussian(&mut self) -> f64 {
-        let u1 = self.uniform().max(1e-12);
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        if let Some(spare) = self.1.take() {
+            return spare;
+        }
+        let radius = (-2.0 * self.uniform().max(1e-12).ln()).sqrt();
+        let (sin, cos) = (std::f64::consts::TAU * self.uniform()).sin_cos();
+        self.1 = Some(radius * sin);
+        radius * cos
     }
 }
