@@ -35,26 +35,23 @@ enum TopicCommand {
         target: topic::Target,
     },
     /// The rate of a topic: mean, min, max and std dev of the period.
-    Hz {
-        topic: String,
-        #[arg(long, default_value_t = 100)]
-        window: usize,
-        /// Stop after this many seconds.
-        #[arg(long = "for", value_name = "SECONDS")]
-        duration_secs: Option<f64>,
-        #[command(flatten)]
-        target: topic::Target,
-    },
+    Hz(RateArgs),
     /// The bandwidth of a topic.
-    Bw {
-        topic: String,
-        #[arg(long, default_value_t = 100)]
-        window: usize,
-        #[arg(long = "for", value_name = "SECONDS")]
-        duration_secs: Option<f64>,
-        #[command(flatten)]
-        target: topic::Target,
-    },
+    Bw(RateArgs),
+}
+
+/// What `topic hz` and `topic bw` watch, and for how long.
+#[derive(clap::Args, Debug)]
+struct RateArgs {
+    topic: String,
+    /// Messages the statistics are taken over.
+    #[arg(long, default_value_t = 100)]
+    window: usize,
+    /// Stop after this many seconds.
+    #[arg(long = "for", value_name = "SECONDS")]
+    duration_secs: Option<f64>,
+    #[command(flatten)]
+    target: topic::Target,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -185,12 +182,8 @@ fn run(command: Command) -> Result<ExitCode> {
             TopicCommand::Echo { topic, count, json, duration_secs, target } => {
                 topic::echo(&target, &topic, count, duration_secs, json)?
             }
-            TopicCommand::Hz { topic, window, duration_secs, target } => {
-                topic::hz(&target, &topic, window, duration_secs)?
-            }
-            TopicCommand::Bw { topic, window, duration_secs, target } => {
-                topic::bw(&target, &topic, window, duration_secs)?
-            }
+            TopicCommand::Hz(a) => topic::hz(&a.target, &a.topic, a.window, a.duration_secs)?,
+            TopicCommand::Bw(a) => topic::bw(&a.target, &a.topic, a.window, a.duration_secs)?,
         },
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {

@@ -7,8 +7,7 @@ use graspflow_transport::{
     Backend, Bus, BusConfig, QueuePolicy, RawSample, RawSubscriber, TopicConfig, ZenohMode,
 };
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 const POLL: Duration = Duration::from_millis(100);
@@ -70,14 +69,6 @@ impl Target {
     }
 }
 
-fn stop_flag() -> Result<Arc<AtomicBool>> {
-    let stop = Arc::new(AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&stop))?;
-    }
-    Ok(stop)
-}
-
 pub fn list(target: &Target) -> Result<()> {
     let bus = target.bus()?;
     let topics = bus.list_topics(Duration::from_secs(1))?;
@@ -109,7 +100,7 @@ fn tap(
 ) -> Result<()> {
     let bus = target.bus()?;
     let mut subscribers = target.subscribe(&bus, topic)?;
-    let stop = stop_flag()?;
+    let stop = graspflow_node::stop_on_signals()?;
     let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
     // Watching two backends, wait briefly on each in turn, so a sample is timed when it comes.
     let wait = if subscribers.len() > 1 { Duration::from_millis(1) } else { POLL };
@@ -140,8 +131,7 @@ pub fn echo(
     json: bool,
 ) -> Result<()> {
     tap(target, topic, count, duration, |sample| {
-        let Some(info) = graspflow_schemas::ALL_TYPES.iter().find(|t| t.hash == sample.header.type_hash)
-        else {
+        let Some(info) = graspflow_schemas::type_info_by_hash(sample.header.type_hash) else {
             println!(
                 "({} bytes of an unknown type, hash {:016x})",
                 sample.payload.len(),

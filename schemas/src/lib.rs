@@ -20,7 +20,7 @@ pub mod std_msgs;
 pub mod trajectory_msgs;
 
 pub use cdr::{decode, encode, encode_into, encoded_len, DecodeError, EncodeError, CDR_LE_HEADER};
-pub use registry::{type_info, TypeInfo, ALL_TYPES};
+pub use registry::{type_info, type_info_by_hash, TypeInfo, ALL_TYPES};
 
 /// A typed message that can travel on a graspflow topic.
 pub trait Message:
@@ -56,16 +56,17 @@ pub trait Message:
 
 /// FNV-1a over the type name, a NUL and the definition: stable across builds and platforms.
 pub const fn type_hash(type_name: &str, definition: &str) -> u64 {
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
     let hash = fnv1a(0xcbf2_9ce4_8422_2325, type_name.as_bytes());
-    fnv1a(hash.wrapping_mul(PRIME), definition.as_bytes())
+    fnv1a(hash.wrapping_mul(FNV_PRIME), definition.as_bytes())
 }
+
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 
 const fn fnv1a(mut hash: u64, bytes: &[u8]) -> u64 {
     let mut i = 0;
     while i < bytes.len() {
         hash ^= bytes[i] as u64;
-        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        hash = hash.wrapping_mul(FNV_PRIME);
         i += 1;
     }
     hash

@@ -46,6 +46,11 @@ pub fn type_info(name: &str) -> Option<&'static TypeInfo> {
     ALL_TYPES.iter().find(|info| info.name == name)
 }
 
+/// The type whose [`Message::type_hash`] is `hash` (as a sample's wire header carries it).
+pub fn type_info_by_hash(hash: u64) -> Option<&'static TypeInfo> {
+    ALL_TYPES.iter().find(|info| info.hash == hash)
+}
+
 /// Runs `$body` with `$T` bound to the message type named `$name`, or evaluates `$unknown`.
 #[macro_export]
 macro_rules! with_message_type {

@@ -54,6 +54,19 @@ pub struct GraphTopic {
     pub subscribers: Vec<String>,
 }
 
+impl GraphTopic {
+    /// The topic one port names, with its publisher and subscribers so far.
+    pub fn of_port(port: &PortSpec, publisher: Option<String>, subscribers: Vec<String>) -> Self {
+        Self {
+            name: port.topic.clone(),
+            msg_type: port.msg_type.clone(),
+            backend: port.backend,
+            publisher,
+            subscribers,
+        }
+    }
+}
+
 impl GraphNode {
     /// The wiring file handed to this node's process.
     pub fn spec(&self, bus: &BusConfig) -> NodeSpec {

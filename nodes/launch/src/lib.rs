@@ -10,6 +10,7 @@
 
 mod diagnostic;
 mod graph;
+mod overrides;
 mod process;
 pub mod raw;
 mod supervise;
@@ -48,5 +49,3 @@ pub fn json_schema() -> String {
     let schema = schemars::schema_for!(raw::RawPipeline);
     serde_json::to_string_pretty(&schema).unwrap_or_default() + "\n"
 }
-
-mod overrides;

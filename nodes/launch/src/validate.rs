@@ -307,16 +307,7 @@ impl Checker<'_> {
             self.error(&at, format!("topic {} is published by both {other} and {}", port.topic, node.id));
             return;
         }
-        topics.insert(
-            port.topic.clone(),
-            GraphTopic {
-                name: port.topic.clone(),
-                msg_type: port.msg_type.clone(),
-                backend: port.backend,
-                publisher: Some(node.id.clone()),
-                subscribers: Vec::new(),
-            },
-        );
+        topics.insert(port.topic.clone(), GraphTopic::of_port(port, Some(node.id.clone()), Vec::new()));
     }
 
     fn subscriber(
@@ -342,16 +333,7 @@ impl Checker<'_> {
             }
             topic.subscribers.push(id.to_string());
         } else if raw_input.external && !port.msg_type.is_empty() {
-            topics.insert(
-                port.topic.clone(),
-                GraphTopic {
-                    name: port.topic.clone(),
-                    msg_type: port.msg_type.clone(),
-                    backend: port.backend,
-                    publisher: None,
-                    subscribers: vec![id.to_string()],
-                },
-            );
+            topics.insert(port.topic.clone(), GraphTopic::of_port(port, None, vec![id.to_string()]));
         } else if raw_input.external {
             self.error(&at, format!("node {id}: external input {name} needs a `type`"));
         } else {

@@ -31,8 +31,7 @@ fn unescape(text: &str) -> String {
 }
 
 pub(crate) fn token_key(prefix: &str, topic: &str, type_hash: u64, publisher_id: u64) -> String {
-    let type_name =
-        graspflow_schemas::ALL_TYPES.iter().find(|t| t.hash == type_hash).map_or("unknown", |t| t.name);
+    let type_name = graspflow_schemas::type_info_by_hash(type_hash).map_or("unknown", |t| t.name);
     format!("{ROOT}/{}/{}/{}/{publisher_id:016x}", escape(prefix), escape(topic), escape(type_name))
 }
 
