@@ -5,6 +5,7 @@ mod doctor;
 mod examples;
 mod pipeline_cmds;
 mod programs;
+mod sim_cmds;
 mod topic;
 
 use anyhow::{bail, Result};
@@ -52,6 +53,33 @@ struct RateArgs {
     duration_secs: Option<f64>,
     #[command(flatten)]
     target: topic::Target,
+}
+
+#[derive(Subcommand, Debug)]
+enum SimCommand {
+    /// Render one bottom-camera frame of the simulated scene to a PNG.
+    Snapshot {
+        #[command(flatten)]
+        cube: sim_cmds::CubeArgs,
+        /// Head yaw and pitch, radians.
+        #[arg(long, value_name = "YAW,PITCH", default_value = "0,0.2", value_parser = sim_cmds::parse_pair)]
+        head: (f64, f64),
+        /// Sensor noise, standard deviation in 8-bit steps.
+        #[arg(long, default_value_t = 0.0)]
+        noise: f64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(short, long, default_value = "frame.png")]
+        output: PathBuf,
+    },
+    /// The scripted demonstrator's grasps at the 24 marked positions.
+    Demonstrations {
+        /// Images over all positions (the paper's 574).
+        #[arg(long, default_value_t = 574)]
+        images: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -117,6 +145,11 @@ enum Command {
     Topic {
         #[command(subcommand)]
         command: TopicCommand,
+    },
+    /// Look at the simulated Pepper without running a graph.
+    Sim {
+        #[command(subcommand)]
+        command: SimCommand,
     },
     /// Print the JSON schema of pipeline files (committed as pipelines/pipeline.schema.json).
     Schema,
@@ -185,6 +218,12 @@ fn run(command: Command) -> Result<ExitCode> {
             TopicCommand::Hz(a) => topic::hz(&a.target, &a.topic, a.window, a.duration_secs)?,
             TopicCommand::Bw(a) => topic::bw(&a.target, &a.topic, a.window, a.duration_secs)?,
         },
+        Command::Sim { command: SimCommand::Snapshot { cube, head, noise, seed, output } } => {
+            sim_cmds::snapshot(&cube, head, noise, seed, &output)?
+        }
+        Command::Sim { command: SimCommand::Demonstrations { images, seed } } => {
+            sim_cmds::demonstrations(images, seed)?
+        }
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {

@@ -21,6 +21,10 @@ pub const PROGRAMS: &[Program] = &[
         info: graspflow_testkit::SINK,
         run: |args| graspflow_node::run(args, graspflow_testkit::run_sink),
     },
+    Program {
+        info: graspflow_sim::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_sim::node::run),
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

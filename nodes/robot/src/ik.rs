@@ -8,9 +8,10 @@ use nalgebra::{Matrix3, Point3, SMatrix, Vector3};
 
 const ELBOW_YAW: usize = 2;
 const ELBOW_ROLL: usize = 3;
-const MAX_ITERATIONS: usize = 300;
+const MAX_ITERATIONS: usize = 1000;
 const DAMPING: f64 = 0.02;
 const STEP_RAD: f64 = 1e-6;
+const COVERING_SEEDS: usize = 40;
 
 /// How close a solution must come, metres.
 pub const TOLERANCE_M: f64 = 1e-4;
@@ -36,7 +37,8 @@ pub fn solve(
     seed: &ArmAngles,
 ) -> Result<ArmAngles, Unreachable> {
     let mut best: Option<(ArmAngles, f64)> = None;
-    for start in std::iter::once(*seed).chain(spread_seeds(arm)) {
+    let limits = pepper.limits(arm);
+    for start in std::iter::once(*seed).chain(spread_seeds(arm)).chain(covering_seeds(limits)) {
         let (angles, residual) = descend(pepper, arm, tool, torso_from_target, start);
         if residual < TOLERANCE_M {
             return Ok(angles);
@@ -61,6 +63,18 @@ fn spread_seeds(arm: Arm) -> impl Iterator<Item = ArmAngles> {
     ]
     .into_iter()
     .map(move |[sp, sr, ey, er, wy]| [sp, sr * side, ey * side, er * side, wy])
+}
+
+/// Starts that cover the whole joint box evenly (a Kronecker sequence), for targets whose basin
+/// the hand-picked postures miss.
+fn covering_seeds(limits: [(f64, f64); ARM_JOINTS]) -> impl Iterator<Item = ArmAngles> {
+    const STEPS: [f64; ARM_JOINTS] = [0.414_213_6, 0.732_050_8, 0.236_068_0, 0.645_751_3, 0.316_624_8];
+    (1..=COVERING_SEEDS).map(move |k| {
+        std::array::from_fn(|i| {
+            let (lower, upper) = limits[i];
+            lower + (upper - lower) * (0.5 + k as f64 * STEPS[i]).fract()
+        })
+    })
 }
 
 fn descend(

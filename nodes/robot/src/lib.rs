@@ -15,5 +15,5 @@ mod pepper;
 mod tool;
 
 pub use chain::{Chain, ChainJoint, Description, DescriptionError, Revolute};
-pub use pepper::{default_urdf, Arm, ArmAngles, Pepper, ARM_JOINTS};
+pub use pepper::{default_urdf, Arm, ArmAngles, BodyJoint, Pepper, ARM_JOINTS};
 pub use tool::ToolPoint;

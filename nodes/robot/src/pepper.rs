@@ -1,6 +1,6 @@
 //! Pepper's arms, head and bottom camera, built from its URDF.
 
-use crate::chain::{Chain, Description, DescriptionError};
+use crate::chain::{Chain, Description, DescriptionError, Revolute};
 use crate::tool::ToolPoint;
 use nalgebra::{Isometry3, Point3};
 use std::path::{Path, PathBuf};
@@ -27,6 +27,13 @@ impl Arm {
         }
     }
 
+    fn gripper_link(&self) -> &'static str {
+        match self {
+            Self::Left => "l_gripper",
+            Self::Right => "r_gripper",
+        }
+    }
+
     fn wrist_link(&self) -> &'static str {
         match self {
             Self::Left => "l_wrist",
@@ -44,6 +51,15 @@ pub struct Pepper {
     left: Chain,
     right: Chain,
     camera: Chain,
+    /// Every movable joint of the head, both arms and both hands, in `joint_states` order.
+    body_joints: Vec<BodyJoint>,
+}
+
+/// One movable joint and its limits as the URDF states them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyJoint {
+    pub name: String,
+    pub limits: Revolute,
 }
 
 /// The committed description, relative to the workspace root.
@@ -54,10 +70,16 @@ pub fn default_urdf() -> PathBuf {
 impl Pepper {
     pub fn load(urdf: &Path) -> Result<Self, DescriptionError> {
         let description = Description::load(urdf)?;
+        let camera = description.chain("torso", "CameraBottom_optical_frame")?;
+        let mut body_joints = movable_joints(&camera);
+        for arm in [Arm::Left, Arm::Right] {
+            body_joints.extend(movable_joints(&description.chain("torso", arm.gripper_link())?));
+        }
         Ok(Self {
             left: description.chain("torso", Arm::Left.wrist_link())?,
             right: description.chain("torso", Arm::Right.wrist_link())?,
-            camera: description.chain("torso", "CameraBottom_optical_frame")?,
+            camera,
+            body_joints,
         })
     }
 
@@ -83,6 +105,11 @@ impl Pepper {
         self.camera.root_from_tip(&[head_yaw_rad, head_pitch_rad])
     }
 
+    /// Head yaw, head pitch, then each arm's five joints and hand: the joints a body simulates.
+    pub fn body_joints(&self) -> &[BodyJoint] {
+        &self.body_joints
+    }
+
     /// Joint limits of one arm's five placing joints, `(lower, upper)` radians.
     pub fn limits(&self, arm: Arm) -> [(f64, f64); ARM_JOINTS] {
         let mut limits = [(0.0, 0.0); ARM_JOINTS];
@@ -93,4 +120,9 @@ impl Pepper {
         }
         limits
     }
+}
+
+fn movable_joints(chain: &Chain) -> Vec<BodyJoint> {
+    let with_limits = |j: &crate::chain::ChainJoint| j.motion.clone().map(|limits| (j.name.clone(), limits));
+    chain.joints.iter().filter_map(with_limits).map(|(name, limits)| BodyJoint { name, limits }).collect()
 }

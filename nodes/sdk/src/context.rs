@@ -74,6 +74,15 @@ impl Context {
         Ok(())
     }
 
+    /// Whether the pipeline wired the input `name`; nodes with optional inputs ask first.
+    pub fn has_input(&self, name: &str) -> bool {
+        self.spec.inputs.contains_key(name)
+    }
+
+    pub fn has_output(&self, name: &str) -> bool {
+        self.spec.outputs.contains_key(name)
+    }
+
     pub fn input<T: Message>(&self, name: &str) -> Result<Subscriber<T>, NodeError> {
         let port = self.port(&self.spec.inputs, "input", name, Some(T::TYPE_NAME))?;
         Ok(self.bus.subscriber::<T>(&port.topic_config(), port.queue)?)

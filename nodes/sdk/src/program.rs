@@ -7,6 +7,8 @@ pub enum ParamKind {
     Any,
     Bool,
     String,
+    /// Any finite number (an angle, a coordinate).
+    Number,
     /// A number greater than zero (a rate, a duration).
     PositiveNumber,
     /// A whole number, zero or more (a count).
@@ -19,6 +21,7 @@ impl ParamKind {
             Self::Any => true,
             Self::Bool => value.is_boolean(),
             Self::String => value.is_string(),
+            Self::Number => value.as_f64().is_some_and(f64::is_finite),
             Self::PositiveNumber => value.as_f64().is_some_and(|v| v > 0.0 && v.is_finite()),
             Self::Count => value.as_u64().is_some(),
         }
@@ -29,6 +32,7 @@ impl ParamKind {
             Self::Any => "any value",
             Self::Bool => "true or false",
             Self::String => "a string",
+            Self::Number => "a number",
             Self::PositiveNumber => "a number greater than 0",
             Self::Count => "a whole number, 0 or more",
         }

@@ -3,6 +3,7 @@
 //! noise. Alongside each frame it reports the ground truth: where the mark's 3D centre projects.
 
 use crate::camera::Intrinsics;
+use crate::rng::Rng;
 use crate::scene::{Placement, MARK_SIDE_M, TABLE_TOP_Z_M, TABLE_X_M, TABLE_Y_M};
 use graspflow_robot::Pepper;
 use nalgebra::{Isometry3, Point2, Point3, Vector3};
@@ -33,6 +34,10 @@ pub struct Frame {
     /// Where the mark's centre projects (pixels from the top-left; OpenCV convention), if it is
     /// in front of the camera and inside the image.
     pub mark_centre_px: Option<Point2<f64>>,
+    /// The centroid of the image region the mark covers (pixels, exact to the edge supersampling):
+    /// what a detector should find. Under perspective and lens distortion it sits up to about
+    /// half a pixel from `mark_centre_px`.
+    pub mark_centroid_px: Option<Point2<f64>>,
     /// How many pixels the mark covers (fractions counted).
     pub mark_area_px: f64,
 }
@@ -99,16 +104,19 @@ impl Renderer {
         };
         let (w, h) = (self.intrinsics.width as usize, self.intrinsics.height as usize);
         let materials: Vec<Material> = view.pixel_rays.iter().map(|ray| view.trace_ray(ray)).collect();
-        let mut noise = Noise::new(seed);
+        let mut noise = Rng::new(seed);
         let mut rgb = Vec::with_capacity(w * h * 3);
-        let mut mark_area_px = 0.0;
+        let (mut mark_area_px, mut mark_moment) = (0.0, Vector3::zeros());
         for i in 0..w * h {
+            let centre = Point2::new((i % w) as f64, (i / w) as f64);
             let (colour, mark) = if is_edge(&materials, w, h, i) {
-                view.supersample(i % w, i / w)
+                view.supersample(centre)
             } else {
-                (shade(materials[i]), f64::from(u8::from(materials[i] == Material::Mark)))
+                let inside = f64::from(u8::from(materials[i] == Material::Mark));
+                (shade(materials[i]), Vector3::new(centre.x, centre.y, 1.0) * inside)
             };
-            mark_area_px += mark;
+            mark_area_px += mark.z;
+            mark_moment += mark;
             for channel in colour {
                 let value = channel * lighting.gain * 255.0 + noise.gaussian() * lighting.noise_std;
                 rgb.push(value.round().clamp(0.0, 255.0) as u8);
@@ -117,7 +125,9 @@ impl Renderer {
         let mark_centre_px = cube
             .and_then(|c| self.project(head_yaw_rad, head_pitch_rad, &c.mark_centre()))
             .filter(|p| p.x >= -0.5 && p.y >= -0.5 && p.x < w as f64 - 0.5 && p.y < h as f64 - 0.5);
-        Frame { width: w as u32, height: h as u32, rgb, mark_centre_px, mark_area_px }
+        let mark_centroid_px = (mark_area_px > 0.0)
+            .then(|| Point2::new(mark_moment.x / mark_area_px, mark_moment.y / mark_area_px));
+        Frame { width: w as u32, height: h as u32, rgb, mark_centre_px, mark_centroid_px, mark_area_px }
     }
 }
 
@@ -155,19 +165,21 @@ impl View<'_> {
         Material::Background
     }
 
-    /// The mean colour and mark coverage of `EDGE_SAMPLES`^2 samples within the pixel.
-    fn supersample(&self, x: usize, y: usize) -> ([f64; 3], f64) {
+    /// The mean colour of `EDGE_SAMPLES`^2 samples within the pixel, and the mark's share of
+    /// them as (x moment, y moment, coverage).
+    fn supersample(&self, centre: Point2<f64>) -> ([f64; 3], Vector3<f64>) {
         let n = EDGE_SAMPLES as f64;
         let mut colour = [0.0; 3];
-        let mut mark = 0.0;
+        let mut mark = Vector3::zeros();
         for sy in 0..EDGE_SAMPLES {
             for sx in 0..EDGE_SAMPLES {
                 let offset = |s: usize| (s as f64 + 0.5) / n - 0.5;
-                let material = self.trace(Point2::new(x as f64 + offset(sx), y as f64 + offset(sy)));
+                let sample = Point2::new(centre.x + offset(sx), centre.y + offset(sy));
+                let material = self.trace(sample);
                 let c = shade(material);
                 (0..3).for_each(|k| colour[k] += c[k] / (n * n));
                 if material == Material::Mark {
-                    mark += 1.0 / (n * n);
+                    mark += Vector3::new(sample.x, sample.y, 1.0) / (n * n);
                 }
             }
         }
@@ -223,33 +235,5 @@ fn shade(material: Material) -> [f64; 3] {
         Material::Table => [0.03, 0.03, 0.035],
         Material::Cube(face) => [0.85, 0.83, 0.78].map(|c| c * lambert(&NORMALS[face])),
         Material::Mark => [0.78, 0.06, 0.05].map(|c| c * lambert(&NORMALS[5])),
-    }
-}
-
-/// splitmix64 with Box-Muller (both values of each pair used): seeded, so the same seed gives
-/// the same bytes.
-struct Noise(u64, Option<f64>);
-
-impl Noise {
-    fn new(seed: u64) -> Self {
-        Self(seed, None)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn gaussian(&mut self) -> f64 {
-        if let Some(spare) = self.1.take() {
-            return spare;
-        }
-        let radius = (-2.0 * self.uniform().max(1e-12).ln()).sqrt();
-        let (sin, cos) = (std::f64::consts::TAU * self.uniform()).sin_cos();
-        self.1 = Some(radius * sin);
-        radius * cos
     }
 }

@@ -38,8 +38,16 @@ impl Placement {
     }
 }
 
-/// The 24 marked positions: 4 rows (x 0.20 .. 0.35 m) by 6 columns (y -0.125 .. 0.125 m), 5 cm apart.
+/// The 24 marked positions on a 5 cm grid: 3 rows (x 0.20, 0.25, 0.30 m) by 8 columns (y -0.20 ..
+/// 0.20 m without the centre column, which the far row's hands cannot reach past the torso and
+/// where either arm could be used). Row-major, nearest row first, from the right (-y) to the left.
 pub fn marked_positions() -> Vec<Placement> {
-    let rows = (0..4).map(|r| 0.20 + 0.05 * f64::from(r));
-    rows.flat_map(|x_m| (0..6).map(move |c| Placement { x_m, y_m: -0.125 + 0.05 * f64::from(c) })).collect()
+    let rows = (0..3).map(|r| 0.20 + 0.05 * f64::from(r));
+    let columns = (-4..=4).filter(|c| *c != 0).map(|c| 0.05 * f64::from(c));
+    rows.flat_map(|x_m| columns.clone().map(move |y_m| Placement { x_m, y_m })).collect()
 }
+
+/// Where random placements are drawn: the band the marked positions span, x in `REACH_X_M` and
+/// |y| in `REACH_ABS_Y_M`, on either side.
+pub const REACH_X_M: (f64, f64) = (0.20, 0.30);
+pub const REACH_ABS_Y_M: (f64, f64) = (0.05, 0.20);

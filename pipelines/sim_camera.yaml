@@ -1,0 +1,23 @@
+# The simulated Pepper on its own: camera frames over iceoryx2 shared memory, joint states and
+# trials over zenoh. Watch it with `graspflow topic hz /camera/image` and
+# `graspflow topic echo /joint_states`; command it by publishing to /joint_commands.
+name: sim-camera
+bus:
+  prefix: sim-camera
+  zenoh:
+    multicast_scouting: false
+topics:
+  /camera/image:
+    backend: iceoryx2
+nodes:
+  - id: pepper
+    program: pepper_sim
+    params: {fps: 30, joint_rate_hz: 50, seed: 0}
+    inputs:
+      joint_commands: {topic: /joint_commands, external: true}
+      grasp_request: {topic: /grasp_request, external: true}
+    outputs:
+      image: {topic: /camera/image}
+      joint_states: {topic: /joint_states}
+      grasp_result: {topic: /grasp_result}
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.5}
