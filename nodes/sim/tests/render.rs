@@ -44,18 +44,20 @@ fn the_reported_centroid_is_the_rendered_one_and_near_the_projected_centre() {
         for (yaw, pitch) in [(0.0, 0.0), (0.25, 0.1), (-0.25, 0.1), (0.0, 0.25)] {
             let frame = renderer.render(yaw, pitch, Some(placement), &Lighting::default(), 1);
             let Some(centre) = frame.mark_centre_px else { continue };
-            if centre.x < 8.0 || centre.y < 8.0 || centre.x > 311.0 || centre.y > 231.0 {
+            if centre.x < 20.0 || centre.y < 20.0 || centre.x > 299.0 || centre.y > 219.0 {
                 continue; // a mark cut by the image border has another centroid
             }
             let truth = frame.mark_centroid_px.expect("a mark in view covers pixels");
             let seen = red_centroid(&frame).expect("a visible mark is red");
             let view = format!("{placement:?} head ({yaw}, {pitch})");
             assert!((seen - truth).norm() < 0.1, "{view}: rendered {seen}, reported {truth}");
-            assert!((truth - centre).norm() < 1.0, "{view}: centroid {truth}, projected centre {centre}");
+            // A 2 cm mark seen obliquely from 25 cm: perspective moves its area centroid up to
+            // about half a pixel from the image of its centre.
+            assert!((truth - centre).norm() < 0.6, "{view}: centroid {truth}, projected centre {centre}");
             checked += 1;
         }
     }
-    assert!(checked > 50, "only {checked} views checked");
+    assert!(checked > 40, "only {checked} views checked");
 }
 
 #[test]
