@@ -1,0 +1,101 @@
+//! The `marker_detector` node program (ports and parameters in the crate docs).
+
+use crate::{to_message, BlobChoice, DetectorConfig, ImageView, MarkerDetector, RustDetector};
+use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_schemas::graspflow_msgs::MarkerDetection;
+use graspflow_schemas::sensor_msgs::Image;
+use graspflow_schemas::Message;
+
+const fn param(name: &'static str, kind: ParamKind, doc: &'static str) -> ParamInfo {
+    ParamInfo { name, kind, doc }
+}
+
+pub const PROGRAM: ProgramInfo = ProgramInfo {
+    name: "marker_detector",
+    summary: "find the red mark in each camera frame: centroid (Cx, Cy), area, confidence",
+    params: &[
+        param("hue_low_max", ParamKind::Number, "red hues up from 0 (10, of 180)"),
+        param("hue_high_min", ParamKind::Number, "red hues down from 180 (170)"),
+        param("saturation_min", ParamKind::Count, "least saturation, 0..255 (100)"),
+        param("value_min", ParamKind::Count, "least value, 0..255 (50)"),
+        param("min_area_px", ParamKind::Count, "smallest blob that is a mark (20)"),
+        param("choice", ParamKind::String, "which of several blobs: largest | lowest (largest)"),
+        param("soft_floor", ParamKind::Number, "redness that counts as none of the mark (20)"),
+        param("implementation", ParamKind::String, "rust | opencv (rust)"),
+    ],
+    inputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
+    outputs: Ports::Fixed(&[PortInfo { name: "detection", msg_type: Some(MarkerDetection::TYPE_NAME) }]),
+};
+
+pub fn run(ctx: &Context) -> Result<(), NodeError> {
+    ctx.accept_params(&PROGRAM)?;
+    let mut detector = detector(ctx, config(ctx)?)?;
+    let mut frames = ctx.input::<Image>("image")?;
+    let detections = ctx.output::<MarkerDetection>("detection")?;
+    let (mut seen, mut skipped) = (0u64, 0u64);
+    while !ctx.should_stop() {
+        let frame = match frames.recv_timeout(POLL_INTERVAL) {
+            Ok(Some(frame)) => frame,
+            Ok(None) => continue,
+            Err(err) => {
+                skipped += 1;
+                tracing::warn!("skipped a frame: {err}");
+                continue;
+            }
+        };
+        let detection = ImageView::of(&frame)
+            .map_err(|err| err.to_string())
+            .and_then(|view| detector.detect(&view).map_err(|err| err.to_string()));
+        match detection {
+            Ok(detection) => {
+                seen += 1;
+                detections.publish(&to_message(&detection, &frame.header))?;
+            }
+            Err(err) => {
+                skipped += 1;
+                tracing::warn!(skipped, "skipped a frame: {err}");
+            }
+        }
+    }
+    tracing::info!(frames = seen, skipped, "marker_detector done");
+    Ok(())
+}
+
+fn config(ctx: &Context) -> Result<DetectorConfig, NodeError> {
+    let defaults = DetectorConfig::default();
+    let choice: String = ctx.param_or("choice", "largest".to_string())?;
+    let choice: BlobChoice = choice.parse().map_err(|message| NodeError::Failed {
+        node: ctx.id().to_string(),
+        message: format!("parameter choice: {message}"),
+    })?;
+    Ok(DetectorConfig {
+        hue_low_max: ctx.param_or("hue_low_max", defaults.hue_low_max)?,
+        hue_high_min: ctx.param_or("hue_high_min", defaults.hue_high_min)?,
+        saturation_min: ctx.param_or("saturation_min", defaults.saturation_min)?,
+        value_min: ctx.param_or("value_min", defaults.value_min)?,
+        min_area_px: ctx.param_or("min_area_px", defaults.min_area_px)?,
+        choice,
+        soft_floor: ctx.param_or("soft_floor", defaults.soft_floor)?,
+    })
+}
+
+fn detector(ctx: &Context, config: DetectorConfig) -> Result<Box<dyn MarkerDetector>, NodeError> {
+    let implementation: String = ctx.param_or("implementation", "rust".to_string())?;
+    match implementation.as_str() {
+        "rust" => Ok(Box::new(RustDetector::new(config))),
+        #[cfg(feature = "opencv")]
+        "opencv" => Ok(Box::new(crate::OpenCvDetector::new(config))),
+        other => Err(NodeError::Failed {
+            node: ctx.id().to_string(),
+            message: format!("parameter implementation: {other:?} is not built in (rust{})", opencv_hint()),
+        }),
+    }
+}
+
+fn opencv_hint() -> &'static str {
+    if cfg!(feature = "opencv") {
+        ", opencv"
+    } else {
+        "; opencv needs `--features opencv`"
+    }
+}
