@@ -25,6 +25,14 @@ pub const PROGRAMS: &[Program] = &[
         info: graspflow_sim::node::PROGRAM,
         run: |args| graspflow_node::run(args, graspflow_sim::node::run),
     },
+    Program {
+        info: graspflow_camera::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_camera::node::run),
+    },
+    Program {
+        info: graspflow_detector::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_detector::node::run),
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

@@ -71,11 +71,8 @@ impl Bus {
         type_hash: u64,
     ) -> Result<RawPublisher, PublisherCreateError> {
         let address = topic.address(&self.config.prefix);
-        let start = |source| PublisherCreateError::Start {
-            topic: topic.name.clone(),
-            backend: topic.backend,
-            source,
-        };
+        let start =
+            |cause| PublisherCreateError::Start { topic: topic.name.clone(), backend: topic.backend, cause };
         let port =
             |reason| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, reason };
         let publisher_id = new_publisher_id();
@@ -110,11 +107,8 @@ impl Bus {
         policy: QueuePolicy,
     ) -> Result<RawSubscriber, SubscriberCreateError> {
         let address = topic.address(&self.config.prefix);
-        let start = |source| SubscriberCreateError::Start {
-            topic: topic.name.clone(),
-            backend: topic.backend,
-            source,
-        };
+        let start =
+            |cause| SubscriberCreateError::Start { topic: topic.name.clone(), backend: topic.backend, cause };
         let port = |reason| SubscriberCreateError::Port {
             topic: topic.name.clone(),
             backend: topic.backend,

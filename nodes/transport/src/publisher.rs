@@ -127,10 +127,10 @@ impl<T: Message> Publisher<T> {
 
     /// Encodes `message`; on iceoryx2 straight into shared memory.
     pub fn publish(&self, message: &T) -> Result<(), PublishError> {
-        let encode_error = |source| PublishError::Encode {
+        let encode_error = |cause| PublishError::Encode {
             topic: self.raw.topic.name.clone(),
             backend: self.raw.backend(),
-            source,
+            cause,
         };
         if let PubLink::Zenoh { .. } = self.raw.link {
             return self.raw.publish_bytes(message.encode().map_err(encode_error)?);

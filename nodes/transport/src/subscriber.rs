@@ -255,9 +255,9 @@ impl<T: Message> Subscriber<T> {
                 self.raw.count_wrong_type();
                 Err(ReceiveError::WrongType { topic, backend, expected: T::TYPE_NAME, got })
             }
-            Decoded::Malformed(source) => {
+            Decoded::Malformed(cause) => {
                 self.raw.count_malformed();
-                Err(ReceiveError::Malformed { topic, backend, source })
+                Err(ReceiveError::Malformed { topic, backend, cause })
             }
         }
     }

@@ -1,0 +1,192 @@
+//! The `camera` node program (ports and parameters in the crate docs).
+
+use crate::convert::{to_rgb8, Layout, RawFrame};
+use crate::folder::{FileError, FolderSource};
+use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_schemas::builtin_interfaces::Time;
+use graspflow_schemas::sensor_msgs::Image;
+use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::Message;
+use graspflow_transport::{Publisher, Subscriber};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+const fn param(name: &'static str, kind: ParamKind, doc: &'static str) -> ParamInfo {
+    ParamInfo { name, kind, doc }
+}
+
+pub const PROGRAM: ProgramInfo = ProgramInfo {
+    name: "camera",
+    summary: "camera frames from the simulator, a folder of PNGs, a video file or a device",
+    params: &[
+        param("source", ParamKind::String, "sim | folder | video | device (sim)"),
+        param("path", ParamKind::String, "folder or video file"),
+        param("device", ParamKind::Any, "V4L2 index or device path (device source)"),
+        param("fps", ParamKind::PositiveNumber, "frames per second of folder and video (30)"),
+        param("width", ParamKind::Count, "published width (320)"),
+        param("height", ParamKind::Count, "published height (240)"),
+        param("loop", ParamKind::Bool, "repeat a folder or video (false)"),
+        param("frame_id", ParamKind::String, "frame of the images (CameraBottom_optical_frame)"),
+    ],
+    inputs: Ports::Fixed(&[PortInfo { name: "input", msg_type: Some(Image::TYPE_NAME) }]),
+    outputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
+};
+
+enum Source {
+    Sim(Subscriber<Image>),
+    Folder(FolderSource),
+    #[cfg(feature = "opencv")]
+    Capture(crate::capture::CaptureSource),
+}
+
+/// What happened to one attempt at a frame.
+enum Next {
+    Frame(Image),
+    Skip(String),
+    Nothing,
+    End,
+}
+
+struct Camera {
+    width: usize,
+    height: usize,
+    frame_id: String,
+    published: u64,
+    skipped: u64,
+}
+
+pub fn run(ctx: &Context) -> Result<(), NodeError> {
+    ctx.accept_params(&PROGRAM)?;
+    let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
+    let mut camera = Camera {
+        width: ctx.param_or("width", 320usize)?,
+        height: ctx.param_or("height", 240usize)?,
+        frame_id: ctx.param_or("frame_id", "CameraBottom_optical_frame".to_string())?,
+        published: 0,
+        skipped: 0,
+    };
+    if camera.width == 0 || camera.height == 0 {
+        return Err(fail("parameters width and height must be at least 1".into()));
+    }
+    let mut source = open_source(ctx).map_err(fail)?;
+    let output = ctx.output::<Image>("image")?;
+    let period = Duration::from_secs_f64(1.0 / ctx.param_or("fps", 30.0)?);
+    let mut next_due = Instant::now();
+    while !ctx.should_stop() {
+        if !matches!(source, Source::Sim(_)) {
+            std::thread::sleep(next_due.saturating_duration_since(Instant::now()));
+            next_due += period;
+        }
+        if !camera.step(&mut source, &output)? {
+            break;
+        }
+    }
+    tracing::info!(published = camera.published, skipped = camera.skipped, "camera done");
+    Ok(())
+}
+
+fn open_source(ctx: &Context) -> Result<Source, String> {
+    let name: String = ctx.param_or("source", "sim".to_string()).map_err(|e| e.to_string())?;
+    let path = || -> Result<PathBuf, String> {
+        let path: Option<PathBuf> = ctx.param_or("path", None).map_err(|e| e.to_string())?;
+        path.ok_or_else(|| format!("source {name} needs parameter path"))
+    };
+    match name.as_str() {
+        "sim" => ctx.input::<Image>("input").map(Source::Sim).map_err(|e| e.to_string()),
+        "folder" => {
+            let looping: bool = ctx.param_or("loop", false).map_err(|e| e.to_string())?;
+            let folder = FolderSource::open(&path()?, looping).map_err(|e| e.to_string())?;
+            tracing::info!(files = folder.len(), "playing a folder");
+            Ok(Source::Folder(folder))
+        }
+        #[cfg(feature = "opencv")]
+        "video" => {
+            crate::capture::CaptureSource::open_file(&path()?).map(Source::Capture).map_err(|e| e.to_string())
+        }
+        #[cfg(feature = "opencv")]
+        "device" => {
+            let device: serde_json::Value =
+                ctx.param_or("device", serde_json::json!(0)).map_err(|e| e.to_string())?;
+            let device = device.as_str().map_or_else(|| device.to_string(), str::to_string);
+            crate::capture::CaptureSource::open_device(&device)
+                .map(Source::Capture)
+                .map_err(|e| e.to_string())
+        }
+        #[cfg(not(feature = "opencv"))]
+        "video" | "device" => Err(format!("source {name} needs graspflow built with `--features opencv`")),
+        other => Err(format!("parameter source: unknown source {other:?} (sim, folder, video, device)")),
+    }
+}
+
+impl Camera {
+    /// One frame in, one out (or a counted skip); false once the source has ended.
+    fn step(&mut self, source: &mut Source, output: &Publisher<Image>) -> Result<bool, NodeError> {
+        match self.next(source) {
+            Next::Frame(image) => {
+                output.publish(&image)?;
+                self.published += 1;
+            }
+            Next::Skip(reason) => {
+                self.skipped += 1;
+                tracing::warn!(skipped = self.skipped, "skipped a frame: {reason}");
+            }
+            Next::Nothing => {}
+            Next::End => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    fn next(&mut self, source: &mut Source) -> Next {
+        match source {
+            Source::Sim(input) => match input.recv_timeout(POLL_INTERVAL) {
+                Ok(Some(image)) => self.pass_through(image),
+                Ok(None) => Next::Nothing,
+                Err(err) => Next::Skip(err.to_string()),
+            },
+            Source::Folder(folder) => self.file_frame(folder.next_frame()),
+            #[cfg(feature = "opencv")]
+            Source::Capture(capture) => self.file_frame(capture.next_frame()),
+        }
+    }
+
+    fn file_frame(&self, frame: Option<Result<RawFrame, FileError>>) -> Next {
+        match frame {
+            None => Next::End,
+            Some(Err(err)) => Next::Skip(err.to_string()),
+            Some(Ok(raw)) => self.image(Header::new(Time::now(), self.frame_id.as_str()), &raw),
+        }
+    }
+
+    fn pass_through(&self, image: Image) -> Next {
+        let fits = image.encoding == "rgb8"
+            && (image.width as usize, image.height as usize) == (self.width, self.height);
+        if fits && image.step == image.width * 3 && image.data.len() == self.width * self.height * 3 {
+            return Next::Frame(image);
+        }
+        let layout = match image.encoding.as_str() {
+            "rgb8" => Layout::Rgb,
+            "bgr8" => Layout::Bgr,
+            "rgba8" => Layout::Rgba,
+            "mono8" => Layout::Gray,
+            other => return Next::Skip(format!("encoding {other:?} is not rgb8, bgr8, rgba8 or mono8")),
+        };
+        let raw = RawFrame {
+            width: image.width as usize,
+            height: image.height as usize,
+            layout,
+            samples: image.data,
+        };
+        self.image(image.header, &raw)
+    }
+
+    fn image(&self, header: Header, raw: &RawFrame) -> Next {
+        match to_rgb8(raw, self.width, self.height) {
+            Ok(data) => {
+                let mut image = Image::rgb8(header, self.width as u32, self.height as u32);
+                image.data = data;
+                Next::Frame(image)
+            }
+            Err(err) => Next::Skip(err.to_string()),
+        }
+    }
+}
