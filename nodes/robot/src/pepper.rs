@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 /// The number of joints that place the hand (the hand's opening is a sixth value).
 pub const ARM_JOINTS: usize = 5;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Arm {
     Left,
     Right,

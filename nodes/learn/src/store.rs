@@ -1,0 +1,139 @@
+//! Trained models on disk: per arm, `gru_<arm>.safetensors` (the weights) beside `gru_<arm>.json`
+//! (architecture, normalisation statistics, training settings and report), and `svm.json`.
+
+use crate::augment::Perturbation;
+use crate::dataset::{GENERATED, INPUTS};
+use crate::fused::{FusedGru, WeightsError};
+use crate::model::HIDDEN;
+use crate::normalise::MinMax;
+use crate::train::{Trained, TrainingReport};
+use crate::trajectory::{Point, JOINTS, POINTS};
+use graspflow_robot::Arm;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Architecture {
+    pub inputs: usize,
+    pub gru_layers: usize,
+    pub hidden: usize,
+    pub outputs: usize,
+    pub generated_points: usize,
+    /// `one_to_many`: the first point's input at every step.
+    pub mode: String,
+}
+
+impl Default for Architecture {
+    fn default() -> Self {
+        let mode = "one_to_many".into();
+        Self {
+            inputs: INPUTS,
+            gru_layers: 2,
+            hidden: HIDDEN,
+            outputs: JOINTS,
+            generated_points: GENERATED,
+            mode,
+        }
+    }
+}
+
+/// Everything but the weights.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelCard {
+    pub arm: Arm,
+    pub architecture: Architecture,
+    pub joint_names: Vec<String>,
+    pub input_norm: MinMax,
+    pub output_norm: MinMax,
+    pub perturbation: Perturbation,
+    pub training: TrainingReport,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{path}: {message}")]
+    Io { path: PathBuf, message: String },
+    #[error("{path}: {source}")]
+    Weights { path: PathBuf, source: WeightsError },
+    #[error("{path}: the model is a {found}; graspflow runs {expected}")]
+    Architecture { path: PathBuf, found: String, expected: String },
+}
+
+fn arm_name(arm: Arm) -> &'static str {
+    if arm == Arm::Left {
+        "left"
+    } else {
+        "right"
+    }
+}
+
+pub fn weights_path(dir: &Path, arm: Arm) -> PathBuf {
+    dir.join(format!("gru_{}.safetensors", arm_name(arm)))
+}
+
+pub fn card_path(dir: &Path, arm: Arm) -> PathBuf {
+    dir.join(format!("gru_{}.json", arm_name(arm)))
+}
+
+fn io(path: &Path) -> impl Fn(String) -> StoreError + '_ {
+    move |message| StoreError::Io { path: path.to_path_buf(), message }
+}
+
+/// Writes a trained network and its card.
+pub fn save(dir: &Path, trained: &Trained, card: &ModelCard) -> Result<(), StoreError> {
+    std::fs::create_dir_all(dir).map_err(|e| io(dir)(e.to_string()))?;
+    let weights = weights_path(dir, card.arm);
+    trained.vars.save(&weights).map_err(|e| io(&weights)(e.to_string()))?;
+    let card_file = card_path(dir, card.arm);
+    let text = serde_json::to_string_pretty(card).map_err(|e| io(&card_file)(e.to_string()))?;
+    std::fs::write(&card_file, text + "\n").map_err(|e| io(&card_file)(e.to_string()))
+}
+
+/// A trajectory generator ready for inference.
+#[derive(Clone, Debug)]
+pub struct TrajectoryModel {
+    pub card: ModelCard,
+    fused: FusedGru,
+}
+
+impl TrajectoryModel {
+    pub fn load(dir: &Path, arm: Arm) -> Result<Self, StoreError> {
+        let card_file = card_path(dir, arm);
+        let text = std::fs::read_to_string(&card_file).map_err(|e| io(&card_file)(e.to_string()))?;
+        let card: ModelCard = serde_json::from_str(&text).map_err(|e| io(&card_file)(e.to_string()))?;
+        if card.architecture != Architecture::default() {
+            let found = format!("{:?}", card.architecture);
+            let expected = format!("{:?}", Architecture::default());
+            return Err(StoreError::Architecture { path: card_file, found, expected });
+        }
+        let weights = weights_path(dir, arm);
+        let tensors = candle_core::safetensors::load(&weights, &candle_core::Device::Cpu)
+            .map_err(|e| io(&weights)(e.to_string()))?;
+        let fused = FusedGru::from_tensors(&tensors)
+            .map_err(|source| StoreError::Weights { path: weights, source })?;
+        Ok(Self { card, fused })
+    }
+
+    pub fn from_trained(trained: &Trained, card: ModelCard) -> Result<Self, WeightsError> {
+        let data =
+            trained.vars.data().lock().map_err(|_| WeightsError::Missing("variable map poisoned".into()))?;
+        let tensors = data.iter().map(|(name, var)| (name.clone(), var.as_tensor().clone())).collect();
+        Ok(Self { card, fused: FusedGru::from_tensors(&tensors)? })
+    }
+
+    /// The 21-point trajectory from `start` for a mark seen at `features` {Cx, Cy, Hp, Hy}: `start`
+    /// itself, then the 20 generated points, de-normalised.
+    pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
+        let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
+        let raw: Vec<f64> = features.iter().chain(start.iter()).copied().collect();
+        let input: [f32; INPUTS] = std::array::from_fn(|i| input_norm.apply(i, raw[i]) as f32);
+        let generated = self.fused.forward(&input);
+        std::array::from_fn(|k| {
+            if k == 0 {
+                *start
+            } else {
+                std::array::from_fn(|j| output_norm.invert(j, f64::from(generated[k - 1][j])))
+            }
+        })
+    }
+}
