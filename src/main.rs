@@ -3,6 +3,7 @@
 mod child;
 mod doctor;
 mod examples;
+mod learn_cmds;
 mod pipeline_cmds;
 mod programs;
 mod sim_cmds;
@@ -146,6 +147,44 @@ enum Command {
         #[command(subcommand)]
         command: TopicCommand,
     },
+    /// Learn from demonstrations: collect them from the simulator, train the SVM and the GRUs.
+    Train {
+        /// Folder the model is written to.
+        #[arg(long, default_value = "models/pepper-sim")]
+        out: PathBuf,
+        /// Demonstration images over the 24 positions (the paper's 574).
+        #[arg(long, default_value_t = 574)]
+        images: usize,
+        /// Mini-batch steps per network (the paper's iterations).
+        #[arg(long, default_value_t = 2000)]
+        iterations: usize,
+        #[arg(long, default_value_t = 256)]
+        batch: usize,
+        #[arg(long, default_value_t = 0.001)]
+        learning_rate: f64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Share of the images held out for evaluation.
+        #[arg(long, default_value_t = 0.2)]
+        test_fraction: f64,
+        /// SVM C.
+        #[arg(long, default_value_t = 100.0)]
+        svm_c: f64,
+        /// SVM RBF gamma.
+        #[arg(long, default_value_t = 0.1)]
+        svm_gamma: f64,
+        /// Skip the models trained on the un-augmented data (for the comparison in `eval`).
+        #[arg(long)]
+        no_baselines: bool,
+    },
+    /// Evaluate a trained model on its held-out images by forward kinematics.
+    Eval {
+        #[arg(long, default_value = "models/pepper-sim")]
+        model: PathBuf,
+        /// Also print metrics.json as the last line of standard output.
+        #[arg(long)]
+        json: bool,
+    },
     /// Look at the simulated Pepper without running a graph.
     Sim {
         #[command(subcommand)]
@@ -224,6 +263,32 @@ fn run(command: Command) -> Result<ExitCode> {
         Command::Sim { command: SimCommand::Demonstrations { images, seed } } => {
             sim_cmds::demonstrations(images, seed)?
         }
+        Command::Train {
+            out,
+            images,
+            iterations,
+            batch,
+            learning_rate,
+            seed,
+            test_fraction,
+            svm_c,
+            svm_gamma,
+            no_baselines,
+        } => {
+            let config = graspflow_learn::train::TrainConfig { iterations, batch, learning_rate, seed };
+            let svm = graspflow_learn::svm::SvmConfig { c: svm_c, gamma: svm_gamma };
+            let args = learn_cmds::TrainArgs {
+                out,
+                images,
+                seed,
+                test_fraction,
+                config,
+                svm,
+                baselines: !no_baselines,
+            };
+            learn_cmds::train_cmd(&args)?
+        }
+        Command::Eval { model, json } => learn_cmds::eval_cmd(&model, json)?,
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {

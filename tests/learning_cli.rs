@@ -1,0 +1,43 @@
+//! `graspflow train` and `graspflow eval` end to end on a small collection: the model folder holds
+//! what the online nodes load, and `eval --json` ends with the metrics object.
+
+use std::process::Command;
+
+const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
+
+#[test]
+fn train_then_eval_writes_a_model_and_prints_metrics() {
+    let dir = std::env::temp_dir().join(format!("graspflow-test-{}-learn", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let train = Command::new(GRASPFLOW)
+        .args(["train", "--images", "96", "--iterations", "20", "--batch", "32", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("graspflow train");
+    assert!(train.status.success(), "{}", String::from_utf8_lossy(&train.stderr));
+    for file in ["dataset.json", "svm.json", "gru_left.json", "gru_left.safetensors", "gru_right.safetensors"]
+    {
+        assert!(dir.join(file).is_file(), "{file} missing");
+    }
+    assert!(dir.join("original/gru_right.json").is_file(), "the un-augmented baseline is trained too");
+    let eval = Command::new(GRASPFLOW)
+        .args(["eval", "--json", "--model"])
+        .arg(&dir)
+        .output()
+        .expect("graspflow eval");
+    assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
+    let stdout = String::from_utf8_lossy(&eval.stdout);
+    let metrics: serde_json::Value =
+        serde_json::from_str(stdout.lines().last().expect("a last line")).expect("JSON");
+    for key in ["left", "right", "perturbation", "original_data"] {
+        assert!(metrics[key]["mean_error_mm"].as_f64().is_some_and(f64::is_finite), "{key} in {metrics}");
+    }
+    assert_eq!(metrics["perturbation"]["count"], 1000);
+    assert_eq!(metrics["tool_point"], "naoqi_hand");
+    assert!(metrics["svm"]["test_accuracy"].as_f64().expect("accuracy") >= 0.9, "{metrics}");
+
+    let missing =
+        Command::new(GRASPFLOW).args(["eval", "--model", "/nonexistent/model"]).output().expect("eval");
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/model/dataset.json"));
+}
