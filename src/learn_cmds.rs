@@ -221,15 +221,23 @@ fn final_error_mm(
     (reached - wanted).norm() * 1000.0
 }
 
-fn errors_on(pepper: &Pepper, dir: &Path, dataset: &DatasetFile, arm: Arm) -> Result<Vec<f64>> {
-    let model = TrajectoryModel::load(dir, arm)?;
+/// The left and right models of a folder, indexed by `arm_index`.
+fn load_models(dir: &Path) -> Result<[TrajectoryModel; 2]> {
+    Ok([TrajectoryModel::load(dir, Arm::Left)?, TrajectoryModel::load(dir, Arm::Right)?])
+}
+
+fn arm_index(arm: Arm) -> usize {
+    usize::from(arm == Arm::Right)
+}
+
+fn errors_on(pepper: &Pepper, models: &[TrajectoryModel; 2], dataset: &DatasetFile, arm: Arm) -> Vec<f64> {
+    let model = &models[arm_index(arm)];
     let test = dataset.test.iter().map(|i| &dataset.samples[*i]).filter(|s| s.arm == arm);
-    Ok(test.map(|s| final_error_mm(pepper, &model, s, &s.initial, ToolPoint::NaoqiHand)).collect())
+    test.map(|s| final_error_mm(pepper, model, s, &s.initial, ToolPoint::NaoqiHand)).collect()
 }
 
 /// 1000 initial states perturbed within +-0.2 rad per joint, spread over the test samples.
-fn perturbation_errors(pepper: &Pepper, dir: &Path, dataset: &DatasetFile) -> Result<Vec<f64>> {
-    let models = [TrajectoryModel::load(dir, Arm::Left)?, TrajectoryModel::load(dir, Arm::Right)?];
+fn perturbation_errors(pepper: &Pepper, models: &[TrajectoryModel; 2], dataset: &DatasetFile) -> Vec<f64> {
     let mut rng = SplitMix(0x0070_e27b);
     let mut errors = Vec::with_capacity(1000);
     for _ in 0..1000 {
@@ -238,10 +246,10 @@ fn perturbation_errors(pepper: &Pepper, dir: &Path, dataset: &DatasetFile) -> Re
         for angle in start.iter_mut().take(5) {
             *angle += (rng.uniform() * 2.0 - 1.0) * 0.2;
         }
-        let model = &models[usize::from(sample.arm == Arm::Right)];
+        let model = &models[arm_index(sample.arm)];
         errors.push(final_error_mm(pepper, model, sample, &start, ToolPoint::NaoqiHand));
     }
-    Ok(errors)
+    errors
 }
 
 pub fn eval_cmd(dir: &Path, json: bool) -> Result<()> {
@@ -253,19 +261,21 @@ pub fn eval_cmd(dir: &Path, json: bool) -> Result<()> {
     let selector: ArmSelector = read_json(&dir.join("svm.json"))?;
     let features: Vec<[f64; 4]> = dataset.test.iter().map(|i| dataset.samples[*i].features()).collect();
     let arms: Vec<Arm> = dataset.test.iter().map(|i| dataset.samples[*i].arm).collect();
+    let models = load_models(dir)?;
     let original = dir.join("original");
     let original_data = if original.join("gru_left.json").exists() {
-        let mut errors = errors_on(&pepper, &original, &dataset, Arm::Left)?;
-        errors.extend(errors_on(&pepper, &original, &dataset, Arm::Right)?);
+        let baselines = load_models(&original)?;
+        let mut errors = errors_on(&pepper, &baselines, &dataset, Arm::Left);
+        errors.extend(errors_on(&pepper, &baselines, &dataset, Arm::Right));
         Some(ErrorStats::of(&errors))
     } else {
         None
     };
     let metrics = Metrics {
         tool_point: ToolPoint::NaoqiHand.name().into(),
-        left: ErrorStats::of(&errors_on(&pepper, dir, &dataset, Arm::Left)?),
-        right: ErrorStats::of(&errors_on(&pepper, dir, &dataset, Arm::Right)?),
-        perturbation: ErrorStats::of(&perturbation_errors(&pepper, dir, &dataset)?),
+        left: ErrorStats::of(&errors_on(&pepper, &models, &dataset, Arm::Left)),
+        right: ErrorStats::of(&errors_on(&pepper, &models, &dataset, Arm::Right)),
+        perturbation: ErrorStats::of(&perturbation_errors(&pepper, &models, &dataset)),
         original_data,
         svm: SvmMetrics {
             c: selector.config.c,

@@ -11,22 +11,18 @@ use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-const fn param(name: &'static str, kind: ParamKind, doc: &'static str) -> ParamInfo {
-    ParamInfo { name, kind, doc }
-}
-
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "camera",
     summary: "camera frames from the simulator, a folder of PNGs, a video file or a device",
     params: &[
-        param("source", ParamKind::String, "sim | folder | video | device (sim)"),
-        param("path", ParamKind::String, "folder or video file"),
-        param("device", ParamKind::Any, "V4L2 index or device path (device source)"),
-        param("fps", ParamKind::PositiveNumber, "frames per second of folder and video (30)"),
-        param("width", ParamKind::Count, "published width (320)"),
-        param("height", ParamKind::Count, "published height (240)"),
-        param("loop", ParamKind::Bool, "repeat a folder or video (false)"),
-        param("frame_id", ParamKind::String, "frame of the images (CameraBottom_optical_frame)"),
+        ParamInfo::new("source", ParamKind::String, "sim | folder | video | device (sim)"),
+        ParamInfo::new("path", ParamKind::String, "folder or video file"),
+        ParamInfo::new("device", ParamKind::Any, "V4L2 index or device path (device source)"),
+        ParamInfo::new("fps", ParamKind::PositiveNumber, "frames per second of folder and video (30)"),
+        ParamInfo::new("width", ParamKind::Count, "published width (320)"),
+        ParamInfo::new("height", ParamKind::Count, "published height (240)"),
+        ParamInfo::new("loop", ParamKind::Bool, "repeat a folder or video (false)"),
+        ParamInfo::new("frame_id", ParamKind::String, "frame of the images (CameraBottom_optical_frame)"),
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "input", msg_type: Some(Image::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),

@@ -6,22 +6,18 @@ use graspflow_schemas::graspflow_msgs::MarkerDetection;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::Message;
 
-const fn param(name: &'static str, kind: ParamKind, doc: &'static str) -> ParamInfo {
-    ParamInfo { name, kind, doc }
-}
-
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "marker_detector",
     summary: "find the red mark in each camera frame: centroid (Cx, Cy), area, confidence",
     params: &[
-        param("hue_low_max", ParamKind::Number, "red hues up from 0 (10, of 180)"),
-        param("hue_high_min", ParamKind::Number, "red hues down from 180 (170)"),
-        param("saturation_min", ParamKind::Count, "least saturation, 0..255 (100)"),
-        param("value_min", ParamKind::Count, "least value, 0..255 (50)"),
-        param("min_area_px", ParamKind::Count, "smallest blob that is a mark (20)"),
-        param("choice", ParamKind::String, "which of several blobs: largest | lowest (largest)"),
-        param("soft_floor", ParamKind::Number, "redness that counts as none of the mark (20)"),
-        param("implementation", ParamKind::String, "rust | opencv (rust)"),
+        ParamInfo::new("hue_low_max", ParamKind::Number, "red hues up from 0 (10, of 180)"),
+        ParamInfo::new("hue_high_min", ParamKind::Number, "red hues down from 180 (170)"),
+        ParamInfo::new("saturation_min", ParamKind::Count, "least saturation, 0..255 (100)"),
+        ParamInfo::new("value_min", ParamKind::Count, "least value, 0..255 (50)"),
+        ParamInfo::new("min_area_px", ParamKind::Count, "smallest blob that is a mark (20)"),
+        ParamInfo::new("choice", ParamKind::String, "which of several blobs: largest | lowest (largest)"),
+        ParamInfo::new("soft_floor", ParamKind::Number, "redness that counts as none of the mark (20)"),
+        ParamInfo::new("implementation", ParamKind::String, "rust | opencv (rust)"),
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[PortInfo { name: "detection", msg_type: Some(MarkerDetection::TYPE_NAME) }]),

@@ -46,6 +46,13 @@ pub struct ParamInfo {
     pub doc: &'static str,
 }
 
+impl ParamInfo {
+    /// For the `params` tables of `ProgramInfo` constants.
+    pub const fn new(name: &'static str, kind: ParamKind, doc: &'static str) -> Self {
+        Self { name, kind, doc }
+    }
+}
+
 /// A port a program has, and the message type it carries (`None`: whatever the file says).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PortInfo {

@@ -20,28 +20,28 @@ use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-const fn param(name: &'static str, kind: ParamKind, doc: &'static str) -> ParamInfo {
-    ParamInfo { name, kind, doc }
-}
-
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "pepper_sim",
     summary: "the simulated Pepper: camera frames, joint states, compliant arms, grasp outcomes",
     params: &[
-        param("fps", ParamKind::PositiveNumber, "camera frames per second (30)"),
-        param("joint_rate_hz", ParamKind::PositiveNumber, "joint states per second (50)"),
-        param("seed", ParamKind::Count, "seed of noise, lighting and disturbances (0)"),
-        param("noise_std", ParamKind::Number, "sensor noise, 8-bit steps (2)"),
-        param("lighting_jitter", ParamKind::Number, "per-frame lighting gain variation (0.1)"),
-        param("cube_x_m", ParamKind::Number, "cube position before any request (0.25)"),
-        param("cube_y_m", ParamKind::Number, "cube position before any request (0.075)"),
-        param("head_yaw_rad", ParamKind::Number, "head yaw before any request (0)"),
-        param("head_pitch_rad", ParamKind::Number, "head pitch before any request (0.2)"),
-        param("tool", ParamKind::String, "hand point grasps are judged at (naoqi_hand)"),
-        param("settle_secs", ParamKind::PositiveNumber, "rest after motion before judging (0.3)"),
-        param("trial_timeout_secs", ParamKind::PositiveNumber, "a trial without motion fails after (10)"),
-        param("start_scatter_rad", ParamKind::Number, "variation of each trial's start state (0.1)"),
-        param("urdf", ParamKind::String, "robot description (the committed Pepper)"),
+        ParamInfo::new("fps", ParamKind::PositiveNumber, "camera frames per second (30)"),
+        ParamInfo::new("joint_rate_hz", ParamKind::PositiveNumber, "joint states per second (50)"),
+        ParamInfo::new("seed", ParamKind::Count, "seed of noise, lighting and disturbances (0)"),
+        ParamInfo::new("noise_std", ParamKind::Number, "sensor noise, 8-bit steps (2)"),
+        ParamInfo::new("lighting_jitter", ParamKind::Number, "per-frame lighting gain variation (0.1)"),
+        ParamInfo::new("cube_x_m", ParamKind::Number, "cube position before any request (0.25)"),
+        ParamInfo::new("cube_y_m", ParamKind::Number, "cube position before any request (0.075)"),
+        ParamInfo::new("head_yaw_rad", ParamKind::Number, "head yaw before any request (0)"),
+        ParamInfo::new("head_pitch_rad", ParamKind::Number, "head pitch before any request (0.2)"),
+        ParamInfo::new("tool", ParamKind::String, "hand point grasps are judged at (naoqi_hand)"),
+        ParamInfo::new("settle_secs", ParamKind::PositiveNumber, "rest after motion before judging (0.3)"),
+        ParamInfo::new(
+            "trial_timeout_secs",
+            ParamKind::PositiveNumber,
+            "a trial without motion fails after (10)",
+        ),
+        ParamInfo::new("start_scatter_rad", ParamKind::Number, "variation of each trial's start state (0.1)"),
+        ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
     ],
     inputs: Ports::Fixed(&[
         PortInfo { name: "joint_commands", msg_type: Some(JointState::TYPE_NAME) },
