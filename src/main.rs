@@ -141,6 +141,9 @@ enum Command {
         /// Seconds between SIGTERM and SIGKILL when stopping nodes.
         #[arg(long, default_value_t = 5.0)]
         grace: f64,
+        /// End with the nodes' reports as one JSON object on the last line of standard output.
+        #[arg(long)]
+        json: bool,
     },
     /// Watch the topics of a running graph.
     Topic {
@@ -238,7 +241,7 @@ fn run(command: Command) -> Result<ExitCode> {
                 GraphFormat::Dot => print!("{}", pipeline_cmds::dot(&graph)),
             }
         }
-        Command::Run { pipeline, overrides, duration_secs, host, run_dir, grace } => {
+        Command::Run { pipeline, overrides, duration_secs, host, run_dir, grace, json } => {
             let args = pipeline_cmds::RunArgs {
                 file: pipeline,
                 overrides,
@@ -246,6 +249,7 @@ fn run(command: Command) -> Result<ExitCode> {
                 host,
                 run_root: run_dir,
                 grace_secs: grace,
+                json,
             };
             pipeline_cmds::run(args)?
         }

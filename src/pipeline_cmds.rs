@@ -85,6 +85,8 @@ pub struct RunArgs {
     pub host: Option<String>,
     pub run_root: PathBuf,
     pub grace_secs: f64,
+    /// Print the nodes' reports as one JSON object on the last line of standard output.
+    pub json: bool,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
@@ -107,6 +109,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         println!("  {:<16} {:>6}  {}", node.id, node.starts, node.last_exit.as_deref().unwrap_or("-"));
     }
     println!("  logs and specs: {}", summary.run_dir.display());
+    print_reports(&summary.reports, args.json);
     if let StopReason::NodeFailed { id, status } = summary.reason {
         bail!(
             "node {id} failed ({status}) and may not be restarted again; see {}",
@@ -116,8 +119,36 @@ pub fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
+/// when one node wrote one, else an object of reports by node id.
+fn print_reports(reports: &[(String, serde_json::Value)], json: bool) {
+    for (id, report) in reports {
+        println!("report of node {id}:");
+        match report.as_object() {
+            Some(fields) => fields.iter().for_each(|(key, value)| println!("  {key:<24} {}", show(value))),
+            None => println!("  {report}"),
+        }
+    }
+    if json {
+        let line = match reports {
+            [(_, report)] => report.clone(),
+            _ => serde_json::Value::Object(reports.iter().cloned().collect()),
+        };
+        println!("{line}");
+    }
+}
+
+fn show(value: &serde_json::Value) -> String {
+    match value {
+        serde_json::Value::Number(n) if n.is_f64() => format!("{:.3}", n.as_f64().unwrap_or_default()),
+        serde_json::Value::String(text) => text.clone(),
+        other => other.to_string(),
+    }
+}
+
 fn describe(reason: &StopReason) -> String {
     match reason {
+        StopReason::Shutdown { id } => format!("node {id} finished (on_exit: shutdown)"),
         StopReason::SourcesFinished => "every source node finished".into(),
         StopReason::AllExited => "every node exited".into(),
         StopReason::Duration => "the --for duration passed".into(),

@@ -33,6 +33,22 @@ pub const PROGRAMS: &[Program] = &[
         info: graspflow_detector::node::PROGRAM,
         run: |args| graspflow_node::run(args, graspflow_detector::node::run),
     },
+    Program {
+        info: graspflow_selector::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_selector::node::run),
+    },
+    Program {
+        info: graspflow_generator::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_generator::node::run),
+    },
+    Program {
+        info: graspflow_executor::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_executor::node::run),
+    },
+    Program {
+        info: graspflow_trials::node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_trials::node::run),
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

@@ -120,6 +120,48 @@ string reason
     };
 }
 
+macro_rules! bool_msg {
+    () => {
+        "bool data\n"
+    };
+}
+
+macro_rules! trajectory_timing_msg {
+    () => {
+        "\
+# How long one trajectory took to make. header.stamp is the stamp of the camera frame it came from.
+uint8 LEFT=0
+uint8 RIGHT=1
+std_msgs/Header header
+uint8 arm
+# The GRU forward pass and de-normalisation alone, seconds.
+float64 inference_secs
+# From the camera frame's stamp to the trajectory's publication, seconds.
+float64 frame_to_trajectory_secs
+"
+    };
+}
+
+macro_rules! execution_status_msg {
+    () => {
+        "\
+# What the executor did with a trajectory. header.stamp is the stamp of the camera frame the
+# trajectory came from.
+uint8 LEFT=0
+uint8 RIGHT=1
+std_msgs/Header header
+uint8 arm
+# rejected (failed validation, never executed), executing, succeeded, aborted (stopped by a
+# tolerance violation, the watchdog or the emergency stop).
+string state
+# Why it was rejected or aborted; empty otherwise.
+string reason
+# Largest joint tracking error seen during execution, radians.
+float64 max_tracking_error_rad
+"
+    };
+}
+
 /// The `MSG:` sections that follow a type's own text in a `ros2msg` schema.
 macro_rules! dependency {
     ($name:literal, $text:expr) => {

@@ -101,3 +101,49 @@ impl Message for GraspResult {
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
 }
+
+/// How long one trajectory took to make (published beside the trajectory).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryTiming {
+    /// Stamp of the camera frame the trajectory came from.
+    pub header: Header,
+    pub arm: u8,
+    pub inference_secs: f64,
+    pub frame_to_trajectory_secs: f64,
+}
+
+impl Message for TrajectoryTiming {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/TrajectoryTiming";
+    const DEFINITION: &'static str = concat!(
+        trajectory_timing_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}
+
+/// The executor's states for [`ExecutionStatus::state`].
+pub const EXECUTION_REJECTED: &str = "rejected";
+pub const EXECUTION_EXECUTING: &str = "executing";
+pub const EXECUTION_SUCCEEDED: &str = "succeeded";
+pub const EXECUTION_ABORTED: &str = "aborted";
+
+/// What the executor did with one trajectory.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionStatus {
+    /// Stamp of the camera frame the trajectory came from.
+    pub header: Header,
+    pub arm: u8,
+    /// One of the `EXECUTION_*` states.
+    pub state: String,
+    pub reason: String,
+    pub max_tracking_error_rad: f64,
+}
+
+impl Message for ExecutionStatus {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/ExecutionStatus";
+    const DEFINITION: &'static str = concat!(
+        execution_status_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}

@@ -30,8 +30,9 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 8] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 11] = type_infos![
     std_msgs::Header,
+    std_msgs::Bool,
     sensor_msgs::Image,
     sensor_msgs::JointState,
     trajectory_msgs::JointTrajectory,
@@ -39,6 +40,8 @@ pub static ALL_TYPES: [TypeInfo; 8] = type_infos![
     graspflow_msgs::ArmChoice,
     graspflow_msgs::GraspRequest,
     graspflow_msgs::GraspResult,
+    graspflow_msgs::TrajectoryTiming,
+    graspflow_msgs::ExecutionStatus,
 ];
 
 /// The type with this ROS 2 name (`sensor_msgs/msg/Image`).
@@ -86,6 +89,18 @@ macro_rules! with_message_type {
             }
             "graspflow_msgs/msg/GraspResult" => {
                 type $T = $crate::graspflow_msgs::GraspResult;
+                $body
+            }
+            "std_msgs/msg/Bool" => {
+                type $T = $crate::std_msgs::Bool;
+                $body
+            }
+            "graspflow_msgs/msg/TrajectoryTiming" => {
+                type $T = $crate::graspflow_msgs::TrajectoryTiming;
+                $body
+            }
+            "graspflow_msgs/msg/ExecutionStatus" => {
+                type $T = $crate::graspflow_msgs::ExecutionStatus;
                 $body
             }
             _ => $unknown,

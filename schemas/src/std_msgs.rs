@@ -1,4 +1,4 @@
-//! `std_msgs`: the standard header.
+//! `std_msgs`: the standard header, and `Bool` (the emergency stop).
 
 use crate::builtin_interfaces::Time;
 use crate::Message;
@@ -21,4 +21,15 @@ impl Message for Header {
     const TYPE_NAME: &'static str = "std_msgs/msg/Header";
     const DEFINITION: &'static str =
         concat!(header_msg!(), dependency!("builtin_interfaces/Time", time_msg!()));
+}
+
+/// ROS 2 `std_msgs/msg/Bool`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Bool {
+    pub data: bool,
+}
+
+impl Message for Bool {
+    const TYPE_NAME: &'static str = "std_msgs/msg/Bool";
+    const DEFINITION: &'static str = bool_msg!();
 }

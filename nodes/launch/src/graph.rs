@@ -1,7 +1,7 @@
 //! Stage two: the validated graph. Everything in it has been checked; the launcher and the
 //! `graph` command work from this, never from the raw file.
 
-use crate::raw::RestartPolicy;
+use crate::raw::{OnExit, RestartPolicy};
 use graspflow_node::{NodeSpec, PortSpec};
 use graspflow_transport::{Backend, BusConfig};
 use std::collections::BTreeMap;
@@ -35,6 +35,7 @@ pub struct GraphNode {
     pub outputs: BTreeMap<String, PortSpec>,
     pub restart: Restart,
     pub host: Option<String>,
+    pub on_exit: OnExit,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,6 +78,7 @@ impl GraphNode {
             outputs: self.outputs.clone(),
             bus: bus.clone(),
             launched: false,
+            report: None,
         }
     }
 

@@ -18,7 +18,7 @@ mod validate;
 
 pub use diagnostic::{Diagnostic, PipelineError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
-pub use raw::RestartPolicy;
+pub use raw::{OnExit, RestartPolicy};
 pub use supervise::{run, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason, DEFAULT_RENDEZVOUS};
 
 use graspflow_node::ProgramInfo;

@@ -56,6 +56,18 @@ pub struct RawNode {
     pub restart: RawRestart,
     /// The host that runs this node (`graspflow run --host NAME`); any host when absent.
     pub host: Option<String>,
+    /// What its clean exit does to the run: `continue` (default) or `shutdown`, which ends the
+    /// whole run (as `on_exit=Shutdown()` does in `ros2 launch`); e.g. an experiment driver.
+    #[serde(default)]
+    pub on_exit: OnExit,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnExit {
+    #[default]
+    Continue,
+    Shutdown,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]

@@ -4,7 +4,7 @@
 
 use crate::graph::{Graph, GraphNode};
 use crate::process::{spawn, NodeProcess};
-use crate::raw::RestartPolicy;
+use crate::raw::{OnExit, RestartPolicy};
 use graspflow_transport::{BusConfig, ZenohConfig, ZenohMode, ZenohRouter};
 use nix::sys::signal::Signal;
 use std::fs::File;
@@ -41,6 +41,10 @@ pub enum StopReason {
     SourcesFinished,
     /// Every node exited by itself.
     AllExited,
+    /// A node with `on_exit: shutdown` finished.
+    Shutdown {
+        id: String,
+    },
     Duration,
     Signal,
     /// A node failed and may not be restarted again.
@@ -61,6 +65,8 @@ pub struct NodeSummary {
 pub struct RunSummary {
     pub reason: StopReason,
     pub nodes: Vec<NodeSummary>,
+    /// The end-of-run reports nodes wrote, by node id, in pipeline order.
+    pub reports: Vec<(String, serde_json::Value)>,
     pub run_dir: PathBuf,
     pub stale_iceoryx2_nodes_removed: u64,
 }
@@ -115,6 +121,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchErro
     Ok(RunSummary {
         reason,
         nodes: summaries(&nodes),
+        reports: reports(&nodes),
         run_dir: options.run_dir.clone(),
         stale_iceoryx2_nodes_removed: removed,
     })
@@ -171,6 +178,7 @@ fn prepare<'g>(
             let spec_path = dir.join(format!("{}.spec.json", node.id));
             let mut spec = node.spec(&bus);
             spec.launched = true;
+            spec.report = Some(report_path(dir, &node.id));
             let text = serde_json::to_vec_pretty(&spec).unwrap_or_default();
             std::fs::write(&spec_path, text).map_err(io_error(&spec_path))?;
             let log_path = dir.join(format!("{}.log", node.id));
@@ -262,7 +270,8 @@ fn reap(s: &mut Supervised) -> Option<StopReason> {
     if status.success() && !wants_restart {
         tracing::info!(node = %s.node.id, "finished");
         s.finished = true;
-        return None;
+        let shutdown = s.node.on_exit == OnExit::Shutdown;
+        return shutdown.then(|| StopReason::Shutdown { id: s.node.id.clone() });
     }
     let status = status.to_string();
     tracing::error!(node = %s.node.id, %status, "failed, and may not be restarted again");
@@ -305,6 +314,24 @@ fn still_running(s: &mut Supervised) -> bool {
         }
         None => true,
     }
+}
+
+fn report_path(run_dir: &Path, id: &str) -> PathBuf {
+    run_dir.join(format!("{id}.report.json"))
+}
+
+/// The reports that nodes wrote; one that does not parse is logged and left out.
+fn reports(nodes: &[Supervised]) -> Vec<(String, serde_json::Value)> {
+    let mut found = Vec::new();
+    for s in nodes {
+        let Some(path) = s.spec.parent().map(|dir| report_path(dir, &s.node.id)) else { continue };
+        let Ok(text) = std::fs::read_to_string(&path) else { continue };
+        match serde_json::from_str(&text) {
+            Ok(value) => found.push((s.node.id.clone(), value)),
+            Err(err) => tracing::warn!(node = %s.node.id, "report {}: {err}", path.display()),
+        }
+    }
+    found
 }
 
 fn summaries(nodes: &[Supervised]) -> Vec<NodeSummary> {

@@ -79,6 +79,7 @@ impl Checker<'_> {
             outputs,
             restart,
             host: node.host.clone(),
+            on_exit: node.on_exit,
         })
     }
 

@@ -67,6 +67,16 @@ fn arm_name(arm: Arm) -> &'static str {
     }
 }
 
+/// The committed default model for the simulated Pepper (`models/pepper-sim`).
+pub fn default_model_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pepper-sim")
+}
+
+/// The arm selector's file in a model folder.
+pub fn svm_path(dir: &Path) -> PathBuf {
+    dir.join("svm.json")
+}
+
 pub fn weights_path(dir: &Path, arm: Arm) -> PathBuf {
     dir.join(format!("gru_{}.safetensors", arm_name(arm)))
 }

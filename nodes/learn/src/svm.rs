@@ -28,6 +28,13 @@ pub struct SvmError {
     pub message: String,
 }
 
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct SvmLoadError {
+    pub path: String,
+    pub message: String,
+}
+
 #[derive(Debug, Serialize, Deserialize)]
 pub struct ArmSelector {
     pub config: SvmConfig,
@@ -63,6 +70,19 @@ impl ArmSelector {
     pub fn choose_all(&self, features: &[[f64; 4]]) -> Vec<Arm> {
         let predicted = self.svm.predict(&matrix(&self.norm, features));
         predicted.iter().map(|left| if *left { Arm::Left } else { Arm::Right }).collect()
+    }
+
+    /// Signed distance-like score to the decision boundary: positive for the right arm.
+    pub fn decision_value(&self, features: &[f64; 4]) -> f64 {
+        let row = Array1::from_iter((0..4).map(|column| self.norm.apply(column, features[column])));
+        self.svm.rho - self.svm.weighted_sum(&row)
+    }
+
+    /// Reads `svm.json` as `graspflow train` writes it.
+    pub fn load(path: &std::path::Path) -> Result<Self, SvmLoadError> {
+        let fail = |message: String| SvmLoadError { path: path.display().to_string(), message };
+        let text = std::fs::read_to_string(path).map_err(|err| fail(err.to_string()))?;
+        serde_json::from_str(&text).map_err(|err| fail(err.to_string()))
     }
 
     /// The share of `arms` chosen right.

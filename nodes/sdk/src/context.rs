@@ -74,6 +74,22 @@ impl Context {
         Ok(())
     }
 
+    /// Writes the node's end-of-run report (one JSON object) where the launcher will read and
+    /// print it; without a launcher (no report path in the spec) it goes to standard output.
+    pub fn write_report(&self, report: &serde_json::Value) -> Result<(), NodeError> {
+        let text = serde_json::to_string(report).unwrap_or_default();
+        match &self.spec.report {
+            None => {
+                println!("{text}");
+                Ok(())
+            }
+            Some(path) => std::fs::write(path, text + "\n").map_err(|err| NodeError::Failed {
+                node: self.spec.id.clone(),
+                message: format!("cannot write the report {}: {err}", path.display()),
+            }),
+        }
+    }
+
     /// Whether the pipeline wired the input `name`; nodes with optional inputs ask first.
     pub fn has_input(&self, name: &str) -> bool {
         self.spec.inputs.contains_key(name)

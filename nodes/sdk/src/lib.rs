@@ -47,6 +47,21 @@ pub fn spec_path(args: &[String]) -> Result<PathBuf, NodeError> {
     Err(NodeError::Usage("a node program needs --spec <node-spec.json>".into()))
 }
 
+/// The next message of `input`, waiting up to `timeout`; one that cannot be decoded is logged
+/// and skipped (the subscriber counts it), so a bad sample never stops a node.
+pub fn receive<T: graspflow_schemas::Message>(
+    input: &mut graspflow_transport::Subscriber<T>,
+    timeout: std::time::Duration,
+) -> Option<T> {
+    let deadline = std::time::Instant::now() + timeout;
+    loop {
+        match input.recv_timeout(deadline.saturating_duration_since(std::time::Instant::now())) {
+            Ok(message) => return message,
+            Err(err) => tracing::warn!("skipped a message: {err}"),
+        }
+    }
+}
+
 /// SIGINT and SIGTERM set the returned flag; a second one ends the process at once.
 pub fn stop_on_signals() -> Result<Arc<AtomicBool>, NodeError> {
     use signal_hook::consts::{SIGINT, SIGTERM};

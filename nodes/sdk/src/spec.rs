@@ -23,6 +23,10 @@ pub struct NodeSpec {
     /// Set by the launcher, which prefixes every line with the node id itself.
     #[serde(default)]
     pub launched: bool,
+    /// Where the node writes its end-of-run report (JSON), for the launcher to print; set by
+    /// the launcher.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub report: Option<std::path::PathBuf>,
 }
 
 /// One end of a topic: its name, message type, backend, and (for inputs) the queue policy.

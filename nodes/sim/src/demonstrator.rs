@@ -150,7 +150,8 @@ impl<'a> Demonstrator<'a> {
         }
     }
 
-    fn head_view(&mut self, placement: &Placement) -> Result<(f64, f64), DemonstrationError> {
+    /// A head orientation (yaw, pitch) from which the mark at `placement` is well inside the image.
+    pub fn head_view(&mut self, placement: &Placement) -> Result<(f64, f64), DemonstrationError> {
         let (yaw_range, pitch_range) = (self.config.head_yaw_rad, self.config.head_pitch_rad);
         for _ in 0..VIEW_ATTEMPTS {
             let yaw = self.rng.range(yaw_range.0, yaw_range.1);

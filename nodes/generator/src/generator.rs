@@ -1,0 +1,91 @@
+//! The generation logic, free of any transport.
+
+use graspflow_learn::store::{StoreError, TrajectoryModel};
+use graspflow_learn::trajectory::{Point, JOINTS, POINTS};
+use graspflow_robot::Arm;
+use graspflow_schemas::builtin_interfaces::Duration;
+use graspflow_schemas::graspflow_msgs::{ArmChoice, ARM_LEFT};
+use graspflow_schemas::sensor_msgs::JointState;
+use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GenerateError {
+    #[error("no joint state with {joint} has arrived yet")]
+    NoArmState { joint: String },
+}
+
+/// A trajectory and how long the network took for it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generated {
+    pub trajectory: JointTrajectory,
+    pub arm: Arm,
+    pub inference_secs: f64,
+}
+
+/// Both arms' networks and the arm state they start from.
+#[derive(Debug)]
+pub struct Generator {
+    models: [TrajectoryModel; 2],
+    duration_secs: f64,
+    latest: Option<JointState>,
+}
+
+impl Generator {
+    pub fn load(model_dir: &Path, duration_secs: f64) -> Result<Self, StoreError> {
+        let models =
+            [TrajectoryModel::load(model_dir, Arm::Left)?, TrajectoryModel::load(model_dir, Arm::Right)?];
+        Ok(Self::new(models, duration_secs))
+    }
+
+    pub fn new(models: [TrajectoryModel; 2], duration_secs: f64) -> Self {
+        Self { models, duration_secs, latest: None }
+    }
+
+    pub fn on_joint_state(&mut self, state: JointState) {
+        self.latest = Some(state);
+    }
+
+    pub fn generate(&self, choice: &ArmChoice) -> Result<Generated, GenerateError> {
+        let arm = if choice.arm == ARM_LEFT { Arm::Left } else { Arm::Right };
+        let start = self.start_of(arm)?;
+        let model = &self.models[usize::from(arm == Arm::Right)];
+        let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];
+        let began = Instant::now();
+        let points = model.generate(&features, &start);
+        let inference_secs = began.elapsed().as_secs_f64();
+        let trajectory = self.trajectory(arm, &choice.header, &points);
+        Ok(Generated { trajectory, arm, inference_secs })
+    }
+
+    /// J0: the arm's measured joints, in the network's order.
+    fn start_of(&self, arm: Arm) -> Result<Point, GenerateError> {
+        let names = arm.joint_names();
+        let mut start = [0.0; JOINTS];
+        for (value, joint) in start.iter_mut().zip(names) {
+            let position = self.latest.as_ref().and_then(|state| state.position_of(joint));
+            *value = position.ok_or_else(|| GenerateError::NoArmState { joint: joint.to_string() })?;
+        }
+        Ok(start)
+    }
+
+    fn trajectory(&self, arm: Arm, frame: &Header, points: &[Point; POINTS]) -> JointTrajectory {
+        let step_secs = self.duration_secs / (POINTS - 1) as f64;
+        let points = points
+            .iter()
+            .enumerate()
+            .map(|(k, point)| JointTrajectoryPoint {
+                positions: point.to_vec(),
+                time_from_start: Duration::from_secs_f64(k as f64 * step_secs),
+                ..Default::default()
+            })
+            .collect();
+        JointTrajectory {
+            header: Header::new(frame.stamp, "torso"),
+            joint_names: arm.joint_names().iter().map(|name| name.to_string()).collect(),
+            points,
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! The `trajectory_generator` node program (ports and parameters in the crate docs).
+
+use crate::Generator;
+use graspflow_learn::store::default_model_dir;
+use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_robot::Arm;
+use graspflow_schemas::builtin_interfaces::Time;
+use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming, ARM_LEFT, ARM_RIGHT};
+use graspflow_schemas::sensor_msgs::JointState;
+use graspflow_schemas::trajectory_msgs::JointTrajectory;
+use graspflow_schemas::Message;
+use std::path::PathBuf;
+use std::time::Duration;
+
+pub const PROGRAM: ProgramInfo = ProgramInfo {
+    name: "trajectory_generator",
+    summary: "generate the chosen arm's 21-point joint trajectory with its GRU",
+    params: &[
+        ParamInfo::new("model", ParamKind::String, "model folder holding the GRUs (models/pepper-sim)"),
+        ParamInfo::new("duration_secs", ParamKind::PositiveNumber, "duration of the trajectory (2.5)"),
+    ],
+    inputs: Ports::Fixed(&[
+        PortInfo { name: "choice", msg_type: Some(ArmChoice::TYPE_NAME) },
+        PortInfo { name: "joint_states", msg_type: Some(JointState::TYPE_NAME) },
+    ]),
+    outputs: Ports::Fixed(&[
+        PortInfo { name: "trajectory", msg_type: Some(JointTrajectory::TYPE_NAME) },
+        PortInfo { name: "timing", msg_type: Some(TrajectoryTiming::TYPE_NAME) },
+    ]),
+};
+
+const WAIT: Duration = Duration::from_millis(5);
+
+pub fn run(ctx: &Context) -> Result<(), NodeError> {
+    ctx.accept_params(&PROGRAM)?;
+    let model: PathBuf = ctx.param_or("model", default_model_dir())?;
+    let duration_secs: f64 = ctx.param_or("duration_secs", 2.5)?;
+    let mut generator = Generator::load(&model, duration_secs).map_err(|err| NodeError::Failed {
+        node: ctx.id().to_string(),
+        message: format!("parameter model: {err}"),
+    })?;
+    tracing::info!(model = %model.display(), duration_secs, "GRUs loaded");
+    let mut choices = ctx.input::<ArmChoice>("choice")?;
+    let mut joint_states = ctx.input::<JointState>("joint_states")?;
+    let trajectories = ctx.output::<JointTrajectory>("trajectory")?;
+    let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
+    while !ctx.should_stop() {
+        while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
+            generator.on_joint_state(state);
+        }
+        let Some(choice) = receive(&mut choices, WAIT) else { continue };
+        let generated = match generator.generate(&choice) {
+            Ok(generated) => generated,
+            Err(err) => {
+                tracing::warn!("no trajectory for a choice: {err}");
+                continue;
+            }
+        };
+        trajectories.publish(&generated.trajectory)?;
+        if let Some(timing) = &timing {
+            timing.publish(&TrajectoryTiming {
+                header: generated.trajectory.header.clone(),
+                arm: if generated.arm == Arm::Left { ARM_LEFT } else { ARM_RIGHT },
+                inference_secs: generated.inference_secs,
+                frame_to_trajectory_secs: secs_since(&choice.header.stamp),
+            })?;
+        }
+    }
+    Ok(())
+}
+
+fn secs_since(stamp: &Time) -> f64 {
+    (Time::now().as_nanos() as f64 - stamp.as_nanos() as f64) * 1e-9
+}
