@@ -125,37 +125,47 @@ fn within_limits(point: usize, row: &[f64], limits: &ArmLimits) -> Result<(), Re
     Ok(())
 }
 
-/// Per-segment velocities against the URDF, and their changes against the acceleration limit.
+/// Per-segment velocities against the URDF, then their changes against the acceleration limit.
 fn rates(plan: &Plan, limits: &ArmLimits, config: &ValidationConfig) -> Result<(), Rejection> {
-    let mut previous: Option<(Vec<f64>, f64)> = None;
-    for point in 1..plan.positions.len() {
-        let dt = plan.times_secs[point] - plan.times_secs[point - 1];
-        let velocity: Vec<f64> =
-            plan.positions[point].iter().zip(&plan.positions[point - 1]).map(|(b, a)| (b - a) / dt).collect();
-        for (joint, speed) in limits.joints.iter().zip(&velocity) {
+    let velocities = segment_velocities(plan);
+    for (segment, velocity) in velocities.iter().enumerate() {
+        for (joint, speed) in limits.joints.iter().zip(velocity) {
             if speed.abs() > joint.max_velocity_rad_per_s {
                 let (speed, limit) = (speed.abs(), joint.max_velocity_rad_per_s);
-                return Err(Rejection::TooFast { point, joint: joint.name.clone(), speed, limit });
+                return Err(Rejection::TooFast {
+                    point: segment + 1,
+                    joint: joint.name.clone(),
+                    speed,
+                    limit,
+                });
             }
         }
-        if let Some((before, before_dt)) = &previous {
-            let span = (dt + before_dt) / 2.0;
-            let limit = config.max_acceleration_rad_per_s2;
-            for ((joint, now), then) in limits.joints.iter().zip(&velocity).zip(before) {
-                let acceleration = ((now - then) / span).abs();
-                if acceleration > limit {
-                    return Err(Rejection::TooAbrupt {
-                        point,
-                        joint: joint.name.clone(),
-                        acceleration,
-                        limit,
-                    });
-                }
+    }
+    let limit = config.max_acceleration_rad_per_s2;
+    for point in 1..velocities.len() {
+        // Velocities belong to segment midpoints; they are this far apart in time.
+        let span_secs = (plan.times_secs[point + 1] - plan.times_secs[point - 1]) / 2.0;
+        let (before, after) = (&velocities[point - 1], &velocities[point]);
+        for ((joint, then), now) in limits.joints.iter().zip(before).zip(after) {
+            let acceleration = ((now - then) / span_secs).abs();
+            if acceleration > limit {
+                return Err(Rejection::TooAbrupt { point, joint: joint.name.clone(), acceleration, limit });
             }
         }
-        previous = Some((velocity, dt));
     }
     Ok(())
+}
+
+/// The velocity of each joint on each segment between consecutive points.
+fn segment_velocities(plan: &Plan) -> Vec<Vec<f64>> {
+    plan.positions
+        .windows(2)
+        .zip(plan.times_secs.windows(2))
+        .map(|(rows, times)| {
+            let dt = times[1] - times[0];
+            rows[1].iter().zip(&rows[0]).map(|(b, a)| (b - a) / dt).collect()
+        })
+        .collect()
 }
 
 fn close_to_measured(plan: &Plan, measured: &JointState, tolerance: f64) -> Result<(), Rejection> {

@@ -1,0 +1,54 @@
+//! The generator turns a choice and the arm's measured state into a 21-point trajectory from
+//! exactly that state, with the committed default model.
+
+use graspflow_generator::{GenerateError, Generator};
+use graspflow_learn::store::default_model_dir;
+use graspflow_schemas::builtin_interfaces::Time;
+use graspflow_schemas::graspflow_msgs::{ArmChoice, ARM_RIGHT};
+use graspflow_schemas::sensor_msgs::JointState;
+use graspflow_schemas::std_msgs::Header;
+
+const RIGHT_START: [f64; 6] = [1.0, -0.3, 1.0, 0.6, 0.0, 0.3];
+
+fn choice() -> ArmChoice {
+    ArmChoice {
+        header: Header::new(Time::from_nanos(1_800_000_000_123_000_000), "CameraBottom_optical_frame"),
+        arm: ARM_RIGHT,
+        cx: 200.0,
+        cy: 150.0,
+        head_pitch: 0.2,
+        head_yaw: -0.2,
+        decision_value: 1.0,
+    }
+}
+
+fn right_arm_state() -> JointState {
+    let names = ["RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand"];
+    JointState {
+        header: Header::new(Time::now(), "torso"),
+        name: names.iter().map(|n| n.to_string()).collect(),
+        position: RIGHT_START.to_vec(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_choice_gives_21_timed_points_from_the_measured_state() {
+    let mut generator = Generator::load(&default_model_dir(), 2.5).expect("committed model");
+    assert!(matches!(generator.generate(&choice()), Err(GenerateError::NoArmState { .. })));
+    generator.on_joint_state(right_arm_state());
+    let generated = generator.generate(&choice()).expect("a trajectory");
+    let trajectory = &generated.trajectory;
+    assert_eq!(trajectory.header.stamp, choice().header.stamp, "stamped with the frame");
+    assert_eq!(trajectory.joint_names[0], "RShoulderPitch");
+    assert_eq!(trajectory.points.len(), 21);
+    assert_eq!(trajectory.points[0].positions, RIGHT_START.to_vec(), "starts exactly at J0");
+    assert_eq!(trajectory.points[20].time_from_start.as_secs_f64(), 2.5);
+    let times: Vec<f64> = trajectory.points.iter().map(|p| p.time_from_start.as_secs_f64()).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]));
+    assert!(trajectory
+        .points
+        .iter()
+        .all(|p| p.positions.len() == 6 && p.positions.iter().all(|v| v.is_finite())));
+    assert!(generated.inference_secs > 0.0);
+}
