@@ -46,6 +46,10 @@ pub const PROGRAMS: &[Program] = &[
         run: |args| graspflow_node::run(args, graspflow_executor::node::run),
     },
     Program {
+        info: graspflow_executor::naoqi_node::PROGRAM,
+        run: |args| graspflow_node::run(args, graspflow_executor::naoqi_node::run),
+    },
+    Program {
         info: graspflow_trials::node::PROGRAM,
         run: |args| graspflow_node::run(args, graspflow_trials::node::run),
     },

@@ -47,6 +47,10 @@ pub enum Output {
     /// A set-point for the arm (also a hold: the measured positions).
     Command(JointState),
     Status(ExecutionStatus),
+    /// A validated plan starts: for backends that take whole trajectories (NAOqi).
+    Start(Plan),
+    /// Motion of these joints must stop now: for backends that run trajectories themselves.
+    Stop(Vec<String>),
 }
 
 #[derive(Debug)]
@@ -145,8 +149,8 @@ impl Executor {
     fn start(&mut self, now_secs: f64, plan: Plan) -> Vec<Output> {
         let header = Header::new(plan.frame_stamp, "");
         let executing = status(Some(plan.arm), &header, EXECUTION_EXECUTING, "", 0.0);
+        let mut outputs = vec![Output::Status(executing), Output::Start(plan.clone())];
         self.running = Some(Running { plan, started_secs: now_secs, max_error_rad: 0.0 });
-        let mut outputs = vec![Output::Status(executing)];
         outputs.extend(self.tick(now_secs));
         outputs
     }
@@ -194,11 +198,16 @@ impl Executor {
         outputs
     }
 
+    /// Stops the motion in progress (e.g. when the robot backend failed) and reports why.
+    pub fn abort_with(&mut self, reason: String) -> Vec<Output> {
+        self.abort(reason)
+    }
+
     /// Holds the arm at its measured positions and reports why.
     fn abort(&mut self, reason: String) -> Vec<Output> {
         let Some(running) = self.running.take() else { return Vec::new() };
         tracing::warn!(arm = ?running.plan.arm, "aborted: {reason}");
-        let mut outputs = Vec::new();
+        let mut outputs = vec![Output::Stop(running.plan.joint_names.clone())];
         if let Some((_, state)) = &self.measured {
             let names = &running.plan.joint_names;
             let held: Option<Vec<f64>> = names.iter().map(|name| state.position_of(name)).collect();

@@ -20,13 +20,23 @@
 //! first trajectory computed from a frame taken at least `settle_secs` after the request (so the
 //! scene the frame shows is the requested one); without it, any trajectory that arrives while idle.
 //!
-//! Parameters (defaults): `control_rate_hz` (50), `path_tolerance_rad` (0.25),
+//! Backends: `topic` (default) streams the set-points on `joint_commands`, which the simulator
+//! (or any bridge) follows; `naoqi` also hands each validated plan to the NAOqi sidecar
+//! (`naoqi/graspflow_naoqi.py`, at `naoqi_sidecar`), which runs it with
+//! `ALMotion.angleInterpolation`, and sends it every stop. The companion program
+//! **`naoqi_joint_states`** ([`naoqi_node`]) publishes the robot's measured angles from the same
+//! sidecar as `joint_states`.
+//!
+//! Parameters (defaults): `backend` (`topic`), `naoqi_sidecar` (`127.0.0.1:7460`),
+//! `control_rate_hz` (50), `path_tolerance_rad` (0.25),
 //! `goal_tolerance_rad` (0.05), `goal_time_secs` (1.0), `watchdog_secs` (0.1),
 //! `start_tolerance_rad` (0.1), `max_acceleration_rad_per_s2` (40), `settle_secs` (0.5),
 //! `urdf` (the committed Pepper).
 
 mod executor;
 mod limits;
+pub mod naoqi;
+pub mod naoqi_node;
 pub mod node;
 mod plan;
 pub mod validate;

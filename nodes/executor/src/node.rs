@@ -1,5 +1,6 @@
 //! The `executor` node program (ports and parameters in the crate docs).
 
+use crate::naoqi::NaoqiSidecar;
 use crate::{ArmLimits, Executor, ExecutorConfig, Output, ValidationConfig};
 use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_robot::{default_urdf, Pepper};
@@ -25,6 +26,8 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("max_acceleration_rad_per_s2", ParamKind::PositiveNumber, "per joint (40)"),
         ParamInfo::new("settle_secs", ParamKind::Number, "request to usable frame (0.5)"),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
+        ParamInfo::new("backend", ParamKind::String, "topic (set-points on joint_commands) | naoqi (topic)"),
+        ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's address (127.0.0.1:7460)"),
     ],
     inputs: Ports::Fixed(&[
         PortInfo { name: "trajectory", msg_type: Some(JointTrajectory::TYPE_NAME) },
@@ -45,6 +48,8 @@ struct Wiring {
     grasp_request: Option<Subscriber<GraspRequest>>,
     joint_commands: Publisher<JointState>,
     status: Publisher<ExecutionStatus>,
+    /// With `backend: naoqi`, the robot runs whole trajectories; set-points are still published.
+    naoqi: Option<NaoqiSidecar>,
 }
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
@@ -58,10 +63,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         // Waiting on the e-stop itself means an e-stop acts the moment it arrives.
         let wait = next_tick.saturating_duration_since(Instant::now());
         let outputs = step(&mut executor, &mut wiring, clock, wait);
-        publish(&wiring, outputs)?;
+        publish(&mut executor, &mut wiring, outputs)?;
         if Instant::now() >= next_tick {
             next_tick += period;
-            publish(&wiring, executor.tick(clock.elapsed().as_secs_f64()))?;
+            let outputs = executor.tick(clock.elapsed().as_secs_f64());
+            publish(&mut executor, &mut wiring, outputs)?;
         }
     }
     Ok(())
@@ -93,13 +99,24 @@ fn step(executor: &mut Executor, wiring: &mut Wiring, clock: Instant, wait: Dura
     outputs
 }
 
-fn publish(wiring: &Wiring, outputs: Vec<Output>) -> Result<(), NodeError> {
-    for output in outputs {
+fn publish(executor: &mut Executor, wiring: &mut Wiring, outputs: Vec<Output>) -> Result<(), NodeError> {
+    let mut pending = std::collections::VecDeque::from(outputs);
+    while let Some(output) = pending.pop_front() {
         match output {
             Output::Command(command) => wiring.joint_commands.publish(&command)?,
             Output::Status(status) => {
                 tracing::info!(state = %status.state, reason = %status.reason, "execution");
                 wiring.status.publish(&status)?;
+            }
+            Output::Start(plan) => {
+                if let Some(Err(err)) = wiring.naoqi.as_mut().map(|robot| robot.execute(&plan)) {
+                    pending.extend(executor.abort_with(err.to_string()));
+                }
+            }
+            Output::Stop(names) => {
+                if let Some(Err(err)) = wiring.naoqi.as_mut().map(|robot| robot.stop(&names)) {
+                    tracing::error!("the robot did not take the stop: {err}");
+                }
             }
         }
     }
@@ -114,7 +131,21 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
         grasp_request: ctx.has_input("grasp_request").then(|| ctx.input("grasp_request")).transpose()?,
         joint_commands: ctx.output("joint_commands")?,
         status: ctx.output("status")?,
+        naoqi: naoqi(ctx)?,
     })
+}
+
+fn naoqi(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
+    let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
+    let backend: String = ctx.param_or("backend", "topic".to_string())?;
+    match backend.as_str() {
+        "topic" => Ok(None),
+        "naoqi" => {
+            let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
+            NaoqiSidecar::connect(&address).map(Some).map_err(|err| fail(err.to_string()))
+        }
+        other => Err(fail(format!("parameter backend: {other:?} is not a backend (topic | naoqi)"))),
+    }
 }
 
 fn limits(ctx: &Context) -> Result<[ArmLimits; 2], NodeError> {

@@ -1,0 +1,118 @@
+//! Camera-frame-to-trajectory latency: the grasping graph as processes against the in-process
+//! floor of the same computation. See benches/README.md for the method.
+//!
+//! `cargo bench --bench grasp_latency [-- --trials N --frames N]`
+
+use anyhow::{bail, Context, Result};
+use graspflow_detector::{to_message, ImageView, MarkerDetector, RustDetector};
+use graspflow_generator::Generator;
+use graspflow_learn::store::{default_model_dir, svm_path};
+use graspflow_learn::svm::ArmSelector;
+use graspflow_robot::{default_urdf, Pepper};
+use graspflow_schemas::builtin_interfaces::Time;
+use graspflow_schemas::sensor_msgs::{Image, JointState};
+use graspflow_schemas::std_msgs::Header;
+use graspflow_selector::{Selector, SelectorConfig};
+use graspflow_sim::body::Body;
+use graspflow_sim::camera::Intrinsics;
+use graspflow_sim::render::{Lighting, Renderer};
+use graspflow_trials::{plan_trials, PlacementMode};
+use std::process::Command;
+use std::time::Instant;
+
+fn arg(name: &str, default: usize) -> usize {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn percentile(values: &mut [f64], share: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let rank = (share * values.len() as f64).ceil() as usize;
+    values[rank.clamp(1, values.len()) - 1]
+}
+
+/// Frames of random placements seen from head views that show the mark, with their head state.
+fn frames(pepper: &Pepper, count: usize) -> Result<Vec<(Image, JointState)>> {
+    let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
+    let setups = plan_trials(pepper, PlacementMode::Random, count as u32, 11)?;
+    let mut body = Body::new(pepper, Default::default(), 0);
+    Ok(setups
+        .iter()
+        .map(|s| {
+            let frame =
+                renderer.render(s.head_yaw_rad, s.head_pitch_rad, Some(s.placement), &Lighting::default(), 0);
+            let mut image = Image::rgb8(Header::new(Time::now(), "camera"), frame.width, frame.height);
+            image.data = frame.rgb;
+            let _ = body.place("HeadYaw", s.head_yaw_rad);
+            let _ = body.place("HeadPitch", s.head_pitch_rad);
+            let state = body.joint_state(image.header.stamp);
+            (image, state)
+        })
+        .collect())
+}
+
+/// Detector, selector and generator called one after the other on each frame: no transport.
+fn in_process(frames: &[(Image, JointState)]) -> Result<Vec<f64>> {
+    let model = default_model_dir();
+    let mut detector = RustDetector::new(Default::default());
+    let mut selector = Selector::new(ArmSelector::load(&svm_path(&model))?, SelectorConfig::default());
+    let mut generator = Generator::load(&model, 2.5)?;
+    let mut latencies_ms = Vec::new();
+    for (image, state) in frames {
+        selector.on_joint_state(state);
+        generator.on_joint_state(state.clone());
+        let began = Instant::now();
+        let detection = detector.detect(&ImageView::of(image)?)?;
+        let Ok(choice) = selector.on_detection(&to_message(&detection, &image.header)) else { continue };
+        let generated = generator.generate(&choice)?;
+        latencies_ms.push(began.elapsed().as_secs_f64() * 1e3);
+        std::hint::black_box(generated);
+    }
+    Ok(latencies_ms)
+}
+
+/// The committed pipeline for `trials` grasps; its report carries the latency percentiles.
+fn pipeline(trials: usize) -> Result<serde_json::Value> {
+    let output = Command::new(env!("CARGO_BIN_EXE_graspflow"))
+        .args(["run", "pipelines/grasp_sim.yaml", "--json", "--set"])
+        .arg(format!("trials.count={trials}"))
+        .args(["--run-dir", "target/bench-runs"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .context("graspflow run")?;
+    if !output.status.success() {
+        bail!("graspflow run failed: {}", String::from_utf8_lossy(&output.stderr));
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    Ok(serde_json::from_str(stdout.lines().last().unwrap_or_default())?)
+}
+
+fn main() -> Result<()> {
+    let (trials, count) = (arg("--trials", 10), arg("--frames", 300));
+    let pepper = Pepper::load(&default_urdf())?;
+    let mut floor = in_process(&frames(&pepper, count)?)?;
+    let report = pipeline(trials)?;
+    println!("| path                                  | samples | p50 ms | p99 ms |");
+    println!("|---------------------------------------|--------:|-------:|-------:|");
+    let (n, p50, p99) = (floor.len(), percentile(&mut floor, 0.5), percentile(&mut floor, 0.99));
+    println!("| in one process (detect, SVM, GRU)     | {n:>7} | {p50:>6.3} | {p99:>6.3} |");
+    let get = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "| pipeline: frame stamp to trajectory   | {:>7} | {:>6.3} | {:>6.3} |",
+        report["latency_samples"],
+        get("latency_p50_ms"),
+        get("latency_p99_ms")
+    );
+    println!(
+        "| pipeline: GRU inference alone         | {:>7} | {:>6.3} | {:>6.3} |",
+        report["latency_samples"],
+        get("inference_p50_ms"),
+        get("inference_p99_ms")
+    );
+    println!("({trials} grasp trials: {} successes)", report["successes"]);
+    Ok(())
+}

@@ -1,0 +1,115 @@
+//! The NAOqi backend against a fake NAOqi: the Python sidecar (real libqi, `pip install qi`)
+//! turns a validated plan into `ALMotion.angleInterpolation`, a stop into
+//! `killTasksUsingResources`, and reads angles back; malformed requests are refused by name.
+
+mod common;
+
+use common::{limits, measured, trajectory, START};
+use graspflow_executor::naoqi::{NaoqiSidecar, SidecarError};
+use graspflow_executor::{validate, Plan, ValidationConfig};
+use graspflow_schemas::builtin_interfaces::Time;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const DEADLINE: Duration = Duration::from_secs(20);
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/naoqi");
+
+struct Killed(Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a port")
+}
+
+fn python(args: &[&str]) -> Killed {
+    let has_qi = Command::new("python3").args(["-c", "import qi"]).status().map(|s| s.success());
+    assert_eq!(has_qi.ok(), Some(true), "these tests need python3 with libqi: pip install qi");
+    Killed(Command::new("python3").args(args).stdout(Stdio::null()).spawn().expect("python3"))
+}
+
+/// A fake NAOqi and a sidecar connected to it; the sidecar's address and the call record.
+fn bridge(dir: &std::path::Path) -> (Vec<Killed>, String, std::path::PathBuf) {
+    let record = dir.join("calls.jsonl");
+    let naoqi = format!("tcp://127.0.0.1:{}", free_port());
+    let fake = python(&[
+        &format!("{DIR}/fake_naoqi.py"),
+        "--listen",
+        &naoqi,
+        "--record",
+        record.to_str().unwrap_or(""),
+    ]);
+    let listen = format!("127.0.0.1:{}", free_port());
+    std::thread::sleep(Duration::from_millis(300));
+    let sidecar = python(&[&format!("{DIR}/graspflow_naoqi.py"), "--naoqi", &naoqi, "--listen", &listen]);
+    (vec![sidecar, fake], listen, record)
+}
+
+fn connect(address: &str) -> NaoqiSidecar {
+    let deadline = Instant::now() + DEADLINE;
+    loop {
+        match NaoqiSidecar::connect(address) {
+            Ok(client) => return client,
+            Err(err) if Instant::now() > deadline => panic!("no sidecar within {DEADLINE:?}: {err}"),
+            Err(_) => std::thread::sleep(Duration::from_millis(100)),
+        }
+    }
+}
+
+fn calls(record: &std::path::Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(record).unwrap_or_default();
+    text.lines().filter_map(|line| serde_json::from_str(line).ok()).collect()
+}
+
+fn plan() -> Plan {
+    validate(&trajectory(Time::now()), &limits(), &measured(&START), &ValidationConfig::default())
+        .expect("valid")
+}
+
+#[test]
+fn a_plan_reaches_almotion_and_a_stop_kills_it() {
+    let dir = std::env::temp_dir().join(format!("gf-test-naoqi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let (_processes, address, record) = bridge(&dir);
+    let mut robot = connect(&address);
+    let plan = plan();
+    robot.execute(&plan).expect("execute");
+    robot.stop(&plan.joint_names).expect("stop");
+    let finals = robot.angles(&plan.joint_names).expect("angles");
+    assert_eq!(finals, plan.goal().to_vec(), "the fake's joints end at the goal");
+
+    let calls = calls(&record);
+    let interpolation = calls.iter().find(|c| c["call"] == "angleInterpolation").expect("called");
+    assert_eq!(interpolation["names"], serde_json::json!(plan.joint_names));
+    assert_eq!(interpolation["absolute"], true);
+    let times = interpolation["times"][0].as_array().expect("times");
+    assert_eq!(times.len(), 20, "the point at t = 0 (the current state) is left out");
+    assert_eq!(times[19].as_f64(), Some(2.0));
+    let pitch = interpolation["angles"][0].as_array().expect("angles");
+    assert_eq!(pitch[19].as_f64(), Some(plan.goal()[0]));
+    assert!(calls
+        .iter()
+        .any(|c| c["call"] == "killTasksUsingResources" && c["names"][0] == "LShoulderPitch"));
+
+    let mut broken = plan.clone();
+    broken.positions[3].pop();
+    match robot.execute(&broken) {
+        Err(SidecarError::Refused { op: "execute", message, .. }) => {
+            assert!(message.contains("size"), "{message}")
+        }
+        other => panic!("a malformed plan was not refused: {other:?}"),
+    }
+}
+
+#[test]
+fn no_sidecar_is_a_connect_error_naming_the_address() {
+    let address = format!("127.0.0.1:{}", free_port());
+    let err = NaoqiSidecar::connect(&address).expect_err("nothing listens");
+    assert!(matches!(err, SidecarError::Connect { .. }));
+    assert!(err.to_string().contains(&address), "{err}");
+}

@@ -1,0 +1,85 @@
+//! The main job end to end with real processes: `pipelines/grasp_sim.yaml` (simulator, camera,
+//! detector, arm selector, trajectory generator, executor, trials) runs a few grasps on the
+//! marked positions with the committed default model, ends by itself, and reports.
+
+use std::io::Read;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
+const DEADLINE: Duration = Duration::from_secs(240);
+const TRIALS: u64 = 4;
+
+/// The committed file on a bus of its own: a unique prefix and a unix-socket rendezvous.
+fn isolated_copy(dir: &std::path::Path, prefix: &str) -> std::path::PathBuf {
+    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
+        .expect("read pipelines/grasp_sim.yaml");
+    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
+    let text = committed.replace("  prefix: grasp-sim\n", &format!("  prefix: {prefix}\n")).replace(
+        "    multicast_scouting: false\n",
+        &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
+    );
+    assert_ne!(text, committed, "the pipeline's bus section changed: update this test");
+    let path = dir.join("grasp_sim.yaml");
+    std::fs::write(&path, text).expect("write pipeline");
+    path
+}
+
+/// Runs the pipeline to its end (or kills it at the deadline) and returns its standard output.
+fn run_to_end(pipeline: &std::path::Path, runs: &std::path::Path) -> String {
+    let mut run = Command::new(GRASPFLOW)
+        .arg("run")
+        .arg(pipeline)
+        .args(["--set", &format!("trials.count={TRIALS}"), "--set", "trials.placement=grid", "--json"])
+        .arg("--run-dir")
+        .arg(runs)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("graspflow run");
+    let mut stdout = run.stdout.take().expect("piped");
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = stdout.read_to_string(&mut text);
+        text
+    });
+    let deadline = Instant::now() + DEADLINE;
+    let status = loop {
+        if let Some(status) = run.try_wait().expect("wait") {
+            break status;
+        }
+        if Instant::now() >= deadline {
+            let _ = run.kill();
+            panic!("the grasp pipeline did not end within {DEADLINE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let text = reader.join().expect("reader");
+    assert!(status.success(), "graspflow run ended with {status}:\n{text}");
+    text
+}
+
+#[test]
+fn the_sim_grasp_pipeline_grasps_and_reports() {
+    let prefix = format!("gf-test-grasp-{}", std::process::id());
+    let dir = std::env::temp_dir().join(&prefix);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let runs = dir.join("runs");
+    let stdout = run_to_end(&isolated_copy(&dir, &prefix), &runs);
+    let last = stdout.lines().last().unwrap_or_default();
+    let report: serde_json::Value = serde_json::from_str(last).expect("the last line is the JSON report");
+    for key in ["trials", "successes", "success_rate", "mean_error_mm", "max_error_mm", "arm_choice_accuracy"]
+    {
+        assert!(report.get(key).is_some(), "no {key} in {report}");
+    }
+    assert!(report["latency_p50_ms"].as_f64().is_some() && report["latency_p99_ms"].as_f64().is_some());
+    assert_eq!(report["trials"], TRIALS, "{report}");
+    let successes = report["successes"].as_u64().unwrap_or(0);
+    assert!(successes + 1 >= TRIALS, "at most one of {TRIALS} grasps may fail: {report}");
+    assert_eq!(report["arm_choice_accuracy"], 1.0, "{report}");
+    assert!(stdout.contains("node trials finished (on_exit: shutdown)"), "{stdout}");
+
+    // The simulator warns of every set-point outside a joint's limits: there must be none.
+    let run_dir = std::fs::read_dir(&runs).expect("runs").flatten().next().expect("one run").path();
+    let sim_log = std::fs::read_to_string(run_dir.join("pepper.log")).expect("pepper.log");
+    assert!(!sim_log.contains("outside the joint limits"), "a set-point beyond a limit reached the arm");
+}
