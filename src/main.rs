@@ -36,6 +36,22 @@ enum TopicCommand {
         #[command(flatten)]
         target: topic::Target,
     },
+    /// Publish a message given as JSON (unset fields keep their defaults; a zero header stamp is now).
+    Pub {
+        topic: String,
+        /// ROS 2 type name, e.g. std_msgs/msg/Bool.
+        msg_type: String,
+        /// e.g. '{"data": true}'.
+        fields: String,
+        /// How many times to publish it.
+        #[arg(long, default_value_t = 1)]
+        times: u64,
+        /// Messages per second when publishing more than once.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        #[command(flatten)]
+        target: topic::Target,
+    },
     /// The rate of a topic: mean, min, max and std dev of the period.
     Hz(RateArgs),
     /// The bandwidth of a topic.
@@ -260,6 +276,16 @@ fn run(command: Command) -> Result<ExitCode> {
             }
             TopicCommand::Hz(a) => topic::hz(&a.target, &a.topic, a.window, a.duration_secs)?,
             TopicCommand::Bw(a) => topic::bw(&a.target, &a.topic, a.window, a.duration_secs)?,
+            TopicCommand::Pub { topic, msg_type, fields, times, rate, target } => {
+                let args = topic::PubArgs {
+                    topic: &topic,
+                    msg_type: &msg_type,
+                    fields: &fields,
+                    times,
+                    rate_hz: rate,
+                };
+                topic::publish(&target, &args)?
+            }
         },
         Command::Sim { command: SimCommand::Snapshot { cube, head, noise, seed, output } } => {
             sim_cmds::snapshot(&cube, head, noise, seed, &output)?

@@ -246,3 +246,77 @@ fn rate_report(
     println!("{}", describe(&w));
     Ok(())
 }
+
+/// What `topic pub` sends, where, and how often.
+#[derive(Debug)]
+pub struct PubArgs<'a> {
+    pub topic: &'a str,
+    pub msg_type: &'a str,
+    /// JSON of the fields to set; the rest keep their defaults, and a zero `header.stamp` is now.
+    pub fields: &'a str,
+    pub times: u64,
+    pub rate_hz: f64,
+}
+
+/// `graspflow topic pub`: publishes a message typed in as JSON, as `ros2 topic pub` does.
+pub fn publish(target: &Target, args: &PubArgs) -> Result<()> {
+    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
+        bail!("--rate must be a number of messages per second above 0, not {}", args.rate_hz);
+    }
+    let fields: serde_json::Value =
+        serde_json::from_str(args.fields).with_context(|| format!("message fields {:?}", args.fields))?;
+    let info = graspflow_schemas::type_info(args.msg_type).with_context(|| {
+        format!("unknown message type {:?} (`graspflow types` lists them)", args.msg_type)
+    })?;
+    let bus = target.bus()?;
+    let backend = target.backend.unwrap_or(Backend::Zenoh);
+    let publisher = bus.raw_publisher(&TopicConfig::new(args.topic, backend), info.hash)?;
+    let deadline = Instant::now() + Duration::from_secs(3);
+    while !publisher.has_subscribers() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    if !publisher.has_subscribers() {
+        eprintln!("warning: no subscriber of {} has shown up; publishing anyway", args.topic);
+    }
+    for n in 0..args.times {
+        let payload = encode_fields(args.msg_type, &fields)?;
+        publisher.publish_bytes(payload)?;
+        println!("published {} #{} on {}", args.msg_type, n + 1, args.topic);
+        if n + 1 < args.times {
+            std::thread::sleep(Duration::from_secs_f64(1.0 / args.rate_hz));
+        }
+    }
+    // Give zenoh a moment to flush before the session closes.
+    std::thread::sleep(Duration::from_millis(200));
+    Ok(())
+}
+
+fn encode_fields(msg_type: &str, fields: &serde_json::Value) -> Result<Vec<u8>> {
+    use graspflow_schemas::Message;
+    graspflow_schemas::with_message_type!(msg_type, T => {
+        let mut value = serde_json::to_value(T::default())?;
+        merge(&mut value, fields);
+        stamp_now(&mut value);
+        let message: T = serde_json::from_value(value).with_context(|| format!("fields of {msg_type}"))?;
+        Ok(message.encode()?)
+    }, unknown => bail!("unknown message type {msg_type:?}"))
+}
+
+fn merge(base: &mut serde_json::Value, fields: &serde_json::Value) {
+    match (base, fields) {
+        (serde_json::Value::Object(base), serde_json::Value::Object(fields)) => {
+            for (key, value) in fields {
+                merge(base.entry(key.clone()).or_insert(serde_json::Value::Null), value);
+            }
+        }
+        (base, fields) => *base = fields.clone(),
+    }
+}
+
+fn stamp_now(value: &mut serde_json::Value) {
+    let Some(stamp) = value.pointer_mut("/header/stamp") else { return };
+    if stamp["sec"] == 0 && stamp["nanosec"] == 0 {
+        let now = graspflow_schemas::builtin_interfaces::Time::now();
+        *stamp = serde_json::json!({"sec": now.sec, "nanosec": now.nanosec});
+    }
+}

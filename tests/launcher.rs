@@ -265,3 +265,18 @@ fn validate_and_graph_describe_the_pipeline() {
         "every error: {err}"
     );
 }
+
+#[test]
+fn every_committed_pipeline_validates() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(dir).expect("pipelines/").flatten() {
+        let path = entry.path();
+        if path.extension().is_some_and(|e| e == "yaml") {
+            let out = Command::new(GRASPFLOW).arg("validate").arg(&path).output().expect("validate");
+            assert!(out.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
+            checked += 1;
+        }
+    }
+    assert!(checked >= 5, "only {checked} pipelines found");
+}

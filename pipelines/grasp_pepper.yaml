@@ -1,0 +1,64 @@
+# The same graph on a real Pepper: the simulator is replaced by a camera and the NAOqi bridge.
+#
+#   1. On a machine that reaches the robot (or on the robot itself), with `pip install qi`:
+#        python3 nodes/executor/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
+#   2. graspflow run pipelines/grasp_pepper.yaml        (built with --features opencv for the camera)
+#   3. Put the cube down, then ask for one grasp:
+#        graspflow topic pub /grasp_request graspflow_msgs/msg/GraspRequest '{}' --prefix grasp-pepper
+#      and stop any motion at once with:
+#        graspflow topic pub /estop std_msgs/msg/Bool '{"data": true}' --prefix grasp-pepper
+#
+# The camera here is a V4L2 device (`device: 0`); for Pepper's own bottom camera, stream it to the
+# host as a video device or point `source: video` at a stream URL OpenCV can open.
+name: grasp-pepper
+bus:
+  prefix: grasp-pepper
+  zenoh:
+    multicast_scouting: false
+topics:
+  /camera/image:
+    backend: iceoryx2
+nodes:
+  - id: robot
+    program: naoqi_joint_states
+    params: {naoqi_sidecar: "127.0.0.1:7460", rate_hz: 50}
+    outputs:
+      joint_states: {topic: /joint_states}
+  - id: camera
+    program: camera
+    params: {source: device, device: 0, fps: 30}
+    outputs:
+      image: {topic: /camera/image}
+  - id: detector
+    program: marker_detector
+    inputs:
+      image: {topic: /camera/image, queue: keep_latest}
+    outputs:
+      detection: {topic: /marker}
+  - id: selector
+    program: arm_selector
+    inputs:
+      detection: {topic: /marker, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+    outputs:
+      choice: {topic: /arm_choice}
+  - id: generator
+    program: trajectory_generator
+    params: {duration_secs: 3.0}
+    inputs:
+      choice: {topic: /arm_choice, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+    outputs:
+      trajectory: {topic: /trajectory}
+      timing: {topic: /trajectory/timing}
+  - id: executor
+    program: executor
+    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460", settle_secs: 0.2}
+    inputs:
+      trajectory: {topic: /trajectory, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+      grasp_request: {topic: /grasp_request, external: true}
+      estop: {topic: /estop, external: true}
+    outputs:
+      joint_commands: {topic: /joint_commands}
+      status: {topic: /execution/status}
