@@ -11,48 +11,25 @@ pub struct Program {
     pub run: fn(&[String]) -> ExitCode,
 }
 
+/// A built-in program: its declaration and the function its process runs.
+macro_rules! program {
+    ($info:path, $run:path) => {
+        Program { info: $info, run: |args| graspflow_node::run(args, $run) }
+    };
+}
+
 pub const PROGRAMS: &[Program] = &[
-    Program { info: graspflow_echo::PROGRAM, run: |args| graspflow_node::run(args, graspflow_echo::run) },
-    Program {
-        info: graspflow_testkit::COUNTER,
-        run: |args| graspflow_node::run(args, graspflow_testkit::run_counter),
-    },
-    Program {
-        info: graspflow_testkit::SINK,
-        run: |args| graspflow_node::run(args, graspflow_testkit::run_sink),
-    },
-    Program {
-        info: graspflow_sim::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_sim::node::run),
-    },
-    Program {
-        info: graspflow_camera::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_camera::node::run),
-    },
-    Program {
-        info: graspflow_detector::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_detector::node::run),
-    },
-    Program {
-        info: graspflow_selector::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_selector::node::run),
-    },
-    Program {
-        info: graspflow_generator::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_generator::node::run),
-    },
-    Program {
-        info: graspflow_executor::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_executor::node::run),
-    },
-    Program {
-        info: graspflow_executor::naoqi_node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_executor::naoqi_node::run),
-    },
-    Program {
-        info: graspflow_trials::node::PROGRAM,
-        run: |args| graspflow_node::run(args, graspflow_trials::node::run),
-    },
+    program!(graspflow_echo::PROGRAM, graspflow_echo::run),
+    program!(graspflow_testkit::COUNTER, graspflow_testkit::run_counter),
+    program!(graspflow_testkit::SINK, graspflow_testkit::run_sink),
+    program!(graspflow_sim::node::PROGRAM, graspflow_sim::node::run),
+    program!(graspflow_camera::node::PROGRAM, graspflow_camera::node::run),
+    program!(graspflow_detector::node::PROGRAM, graspflow_detector::node::run),
+    program!(graspflow_selector::node::PROGRAM, graspflow_selector::node::run),
+    program!(graspflow_generator::node::PROGRAM, graspflow_generator::node::run),
+    program!(graspflow_executor::node::PROGRAM, graspflow_executor::node::run),
+    program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),
+    program!(graspflow_trials::node::PROGRAM, graspflow_trials::node::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {
