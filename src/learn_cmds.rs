@@ -202,7 +202,40 @@ pub struct Metrics {
     pub perturbation: ErrorStats,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub original_data: Option<ErrorStats>,
+    /// The un-augmented model from the same 1000 perturbed starts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub original_data_perturbation: Option<ErrorStats>,
     pub svm: SvmMetrics,
+    /// The paper's Fig. 9 sweep: test accuracy of SVMs trained on the same split.
+    pub svm_grid: Vec<SvmMetrics>,
+}
+
+/// C and gamma of the SVM sweep, decades around the paper's C = 100, gamma = 0.1.
+const SVM_C: [f64; 5] = [0.1, 1.0, 10.0, 100.0, 1000.0];
+const SVM_GAMMA: [f64; 5] = [0.01, 0.1, 1.0, 10.0, 100.0];
+
+fn features_and_arms(dataset: &DatasetFile, indices: &[usize]) -> (Vec<[f64; 4]>, Vec<Arm>) {
+    indices.iter().map(|i| (dataset.samples[*i].features(), dataset.samples[*i].arm)).unzip()
+}
+
+/// Test accuracy of an SVM for every (C, gamma) of the sweep, trained on the training images.
+fn svm_grid(dataset: &DatasetFile) -> Vec<SvmMetrics> {
+    let (train_x, train_y) = features_and_arms(dataset, &dataset.train);
+    let (test_x, test_y) = features_and_arms(dataset, &dataset.test);
+    let mut grid = Vec::new();
+    for c in SVM_C {
+        for gamma in SVM_GAMMA {
+            let test_accuracy = match ArmSelector::train(&train_x, &train_y, SvmConfig { c, gamma }) {
+                Ok(selector) => selector.accuracy(&test_x, &test_y),
+                Err(err) => {
+                    eprintln!("warning: {err}");
+                    f64::NAN
+                }
+            };
+            grid.push(SvmMetrics { c, gamma, test_accuracy });
+        }
+    }
+    grid
 }
 
 /// Where the final generated point puts the hand, against where the demonstration put it.
@@ -259,17 +292,17 @@ pub fn eval_cmd(dir: &Path, json: bool) -> Result<()> {
         bail!("{}: no held-out samples to evaluate on", dir.join("dataset.json").display());
     }
     let selector: ArmSelector = read_json(&dir.join("svm.json"))?;
-    let features: Vec<[f64; 4]> = dataset.test.iter().map(|i| dataset.samples[*i].features()).collect();
-    let arms: Vec<Arm> = dataset.test.iter().map(|i| dataset.samples[*i].arm).collect();
+    let (features, arms) = features_and_arms(&dataset, &dataset.test);
     let models = load_models(dir)?;
     let original = dir.join("original");
-    let original_data = if original.join("gru_left.json").exists() {
+    let (original_data, original_data_perturbation) = if original.join("gru_left.json").exists() {
         let baselines = load_models(&original)?;
         let mut errors = errors_on(&pepper, &baselines, &dataset, Arm::Left);
         errors.extend(errors_on(&pepper, &baselines, &dataset, Arm::Right));
-        Some(ErrorStats::of(&errors))
+        let perturbed = perturbation_errors(&pepper, &baselines, &dataset);
+        (Some(ErrorStats::of(&errors)), Some(ErrorStats::of(&perturbed)))
     } else {
-        None
+        (None, None)
     };
     let metrics = Metrics {
         tool_point: ToolPoint::NaoqiHand.name().into(),
@@ -277,11 +310,13 @@ pub fn eval_cmd(dir: &Path, json: bool) -> Result<()> {
         right: ErrorStats::of(&errors_on(&pepper, &models, &dataset, Arm::Right)),
         perturbation: ErrorStats::of(&perturbation_errors(&pepper, &models, &dataset)),
         original_data,
+        original_data_perturbation,
         svm: SvmMetrics {
             c: selector.config.c,
             gamma: selector.config.gamma,
             test_accuracy: selector.accuracy(&features, &arms),
         },
+        svm_grid: svm_grid(&dataset),
     };
     write_json(&dir.join("metrics.json"), &metrics)?;
     print_metrics(&metrics);
@@ -295,7 +330,7 @@ fn print_metrics(m: &Metrics) {
     println!("final hand-position error on held-out images ({} point):", m.tool_point);
     let row = |name: &str, s: &ErrorStats| {
         println!(
-            "  {name:<28} n={:<5} mean {:>6.2} mm  variance {:>7.2} mm^2  max {:>6.2} mm",
+            "  {name:<30} n={:<5} mean {:>6.2} mm  variance {:>7.2} mm^2  max {:>6.2} mm",
             s.count, s.mean_error_mm, s.variance, s.max_error_mm
         );
     };
@@ -305,10 +340,19 @@ fn print_metrics(m: &Metrics) {
     if let Some(original) = &m.original_data {
         row("un-augmented training data", original);
     }
+    if let Some(original) = &m.original_data_perturbation {
+        row("un-augmented, perturbed starts", original);
+    }
     println!(
         "  SVM (C = {}, gamma = {}): test accuracy {:.1} %",
         m.svm.c,
         m.svm.gamma,
         m.svm.test_accuracy * 100.0
     );
+    println!("  SVM test accuracy (%) by C (rows) and gamma (columns):");
+    println!("  {:>8} {}", "C \\ gamma", SVM_GAMMA.map(|g| format!("{g:>7}")).join(""));
+    for row in m.svm_grid.chunks(SVM_GAMMA.len()) {
+        let cells: String = row.iter().map(|s| format!("{:>7.1}", s.test_accuracy * 100.0)).collect();
+        println!("  {:>8} {cells}", row[0].c);
+    }
 }

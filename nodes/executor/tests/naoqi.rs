@@ -27,9 +27,21 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a port")
 }
 
+fn has_qi() -> bool {
+    Command::new("python3").args(["-c", "import qi"]).status().is_ok_and(|s| s.success())
+}
+
+/// libqi's Python bindings, installed from PyPI on first use (as `.ci/run` does), so the README's
+/// test command needs no set-up step of its own.
+fn ensure_qi() {
+    if !has_qi() {
+        let _ = Command::new("python3").args(["-m", "pip", "install", "--quiet", "qi"]).status();
+    }
+    assert!(has_qi(), "these tests need python3 with libqi: python3 -m pip install qi");
+}
+
 fn python(args: &[&str]) -> Killed {
-    let has_qi = Command::new("python3").args(["-c", "import qi"]).status().map(|s| s.success());
-    assert_eq!(has_qi.ok(), Some(true), "these tests need python3 with libqi: pip install qi");
+    ensure_qi();
     Killed(Command::new("python3").args(args).stdout(Stdio::null()).spawn().expect("python3"))
 }
 

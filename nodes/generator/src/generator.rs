@@ -2,6 +2,7 @@
 
 use graspflow_learn::store::{StoreError, TrajectoryModel};
 use graspflow_learn::trajectory::{Point, JOINTS, POINTS};
+use graspflow_robot::anticollision::elbow_roll_limits;
 use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Duration;
 use graspflow_schemas::graspflow_msgs::{ArmChoice, ARM_LEFT};
@@ -23,6 +24,29 @@ pub struct Generated {
     pub trajectory: JointTrajectory,
     pub arm: Arm,
     pub inference_secs: f64,
+    /// Generated points whose elbow roll was brought inside the anti-collision range.
+    pub projected_points: usize,
+}
+
+/// Elbow yaw and roll among an arm's six values.
+const ELBOW_YAW: usize = 2;
+const ELBOW_ROLL: usize = 3;
+
+/// Brings each generated point's elbow roll inside NAOqi's anti-collision range for its elbow
+/// yaw. Demonstrated grasps of near positions end on that boundary, so a network trained on them
+/// lands on either side of it; the executor would (rightly) reject the far side. Returns how many
+/// points moved.
+fn project_elbows(arm: Arm, points: &mut [Point; POINTS]) -> usize {
+    let mut moved = 0;
+    for point in points.iter_mut().skip(1) {
+        let (lower, upper) = elbow_roll_limits(arm, point[ELBOW_YAW]);
+        let inside = point[ELBOW_ROLL].clamp(lower, upper);
+        if inside != point[ELBOW_ROLL] {
+            point[ELBOW_ROLL] = inside;
+            moved += 1;
+        }
+    }
+    moved
 }
 
 /// Both arms' networks and the arm state they start from.
@@ -54,10 +78,11 @@ impl Generator {
         let model = &self.models[usize::from(arm == Arm::Right)];
         let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];
         let began = Instant::now();
-        let points = model.generate(&features, &start);
+        let mut points = model.generate(&features, &start);
         let inference_secs = began.elapsed().as_secs_f64();
+        let projected_points = project_elbows(arm, &mut points);
         let trajectory = self.trajectory(arm, &choice.header, &points);
-        Ok(Generated { trajectory, arm, inference_secs })
+        Ok(Generated { trajectory, arm, inference_secs, projected_points })
     }
 
     /// J0: the arm's measured joints, in the network's order.

@@ -9,7 +9,12 @@
 //!   and `timing` (`graspflow_msgs/msg/TrajectoryTiming`: inference time and
 //!   frame-to-trajectory latency).
 //!
-//! A choice is skipped (logged) when no joint state holding the arm's joints has arrived.
+//! The generated values stay within what was demonstrated (the model's normalisation range, see
+//! `TrajectoryModel::generate`), and each generated point's elbow roll is brought inside NAOqi's
+//! anti-collision range for its elbow yaw: demonstrations of near positions end on that boundary,
+//! and a network trained on them lands on either side. The node counts and logs such points; the
+//! executor still validates everything. A choice is skipped (logged) when no joint state holding
+//! the arm's joints has arrived.
 //!
 //! Parameters (defaults): `model` (folder with `gru_left`/`gru_right`; the committed
 //! `models/pepper-sim`), `duration_secs` (2.5).

@@ -44,6 +44,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let mut joint_states = ctx.input::<JointState>("joint_states")?;
     let trajectories = ctx.output::<JointTrajectory>("trajectory")?;
     let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
+    let mut projected = 0u64;
     while !ctx.should_stop() {
         while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
             generator.on_joint_state(state);
@@ -56,6 +57,13 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
                 continue;
             }
         };
+        if generated.projected_points > 0 {
+            projected += 1;
+            tracing::debug!(
+                points = generated.projected_points,
+                "elbow roll brought inside the anti-collision range"
+            );
+        }
         trajectories.publish(&generated.trajectory)?;
         if let Some(timing) = &timing {
             timing.publish(&TrajectoryTiming {
@@ -66,6 +74,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             })?;
         }
     }
+    tracing::info!(projected, "trajectory_generator done (trajectories with a projected elbow)");
     Ok(())
 }
 

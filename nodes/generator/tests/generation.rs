@@ -3,6 +3,8 @@
 
 use graspflow_generator::{GenerateError, Generator};
 use graspflow_learn::store::default_model_dir;
+use graspflow_robot::anticollision::elbow_roll_limits;
+use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{ArmChoice, ARM_RIGHT};
 use graspflow_schemas::sensor_msgs::JointState;
@@ -51,4 +53,8 @@ fn a_choice_gives_21_timed_points_from_the_measured_state() {
         .iter()
         .all(|p| p.positions.len() == 6 && p.positions.iter().all(|v| v.is_finite())));
     assert!(generated.inference_secs > 0.0);
+    for point in &trajectory.points[1..] {
+        let (lower, upper) = elbow_roll_limits(Arm::Right, point.positions[2]);
+        assert!((lower..=upper).contains(&point.positions[3]), "elbow inside the anti-collision range");
+    }
 }

@@ -44,6 +44,11 @@ impl MinMax {
         value * self.span(i) + self.min[i]
     }
 
+    /// [`Self::invert`], bounded to the fitted range of column `i` (exactly its min and max).
+    pub fn invert_within(&self, i: usize, value: f64) -> f64 {
+        self.invert(i, value).clamp(self.min[i], self.max[i].max(self.min[i]))
+    }
+
     pub fn len(&self) -> usize {
         self.min.len()
     }

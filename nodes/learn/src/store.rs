@@ -132,7 +132,10 @@ impl TrajectoryModel {
     }
 
     /// The 21-point trajectory from `start` for a mark seen at `features` {Cx, Cy, Hp, Hy}: `start`
-    /// itself, then the 20 generated points, de-normalised.
+    /// itself, then the 20 generated points, de-normalised. Outputs are bounded to the range of
+    /// joint values the network was trained on: near a joint limit,
+    /// where demonstrations end at the limit itself, the network would otherwise extrapolate
+    /// past it.
     pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
         let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
         let raw: Vec<f64> = features.iter().chain(start.iter()).copied().collect();
@@ -142,7 +145,7 @@ impl TrajectoryModel {
             if k == 0 {
                 *start
             } else {
-                std::array::from_fn(|j| output_norm.invert(j, f64::from(generated[k - 1][j])))
+                std::array::from_fn(|j| output_norm.invert_within(j, f64::from(generated[k - 1][j])))
             }
         })
     }

@@ -76,6 +76,9 @@ fn normalisation_round_trips_and_maps_to_the_unit_interval() {
     assert_eq!(norm.apply(0, 1.0), 0.0);
     assert_eq!(norm.apply(0, 3.0), 1.0);
     assert_eq!(norm.apply(1, 5.0), 0.0, "a constant column maps to 0");
+    assert_eq!(norm.invert_within(0, 1.7), 3.0, "bounded to the fitted max, exactly");
+    assert_eq!(norm.invert_within(2, -0.4), -1.0, "and to the fitted min");
+    assert_eq!(norm.invert_within(0, 0.5), 2.0);
 }
 
 #[test]
@@ -122,7 +125,7 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
     let generated = loaded.generate(&samples[0].features(), &samples[0].initial);
     for (k, row) in candle_points.iter().enumerate() {
         for (j, value) in row.iter().enumerate() {
-            let from_candle = trained.output_norm.invert(j, f64::from(*value));
+            let from_candle = trained.output_norm.invert_within(j, f64::from(*value));
             assert!((generated[k + 1][j] - from_candle).abs() < 1e-5, "point {k} joint {j}");
         }
     }
