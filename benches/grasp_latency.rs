@@ -103,13 +103,13 @@ fn main() -> Result<()> {
     let get = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
     println!(
         "| pipeline: frame stamp to trajectory   | {:>7} | {:>6.3} | {:>6.3} |",
-        report["latency_samples"],
+        report["latency_samples"].as_u64().unwrap_or(0),
         get("latency_p50_ms"),
         get("latency_p99_ms")
     );
     println!(
         "| pipeline: GRU inference alone         | {:>7} | {:>6.3} | {:>6.3} |",
-        report["latency_samples"],
+        report["latency_samples"].as_u64().unwrap_or(0),
         get("inference_p50_ms"),
         get("inference_p99_ms")
     );
