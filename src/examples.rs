@@ -4,7 +4,7 @@ use graspflow_schemas::builtin_interfaces::{Duration, Time};
 use graspflow_schemas::geometry_msgs::Point;
 use graspflow_schemas::graspflow_msgs::*;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
-use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::std_msgs::{Bool, Header};
 use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use graspflow_schemas::{EncodeError, Message};
 
@@ -84,5 +84,19 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             tool_point: "naoqi_hand".into(),
             reason: String::new(),
         })?,
+        one(TrajectoryTiming {
+            header: header(),
+            arm: ARM_RIGHT,
+            inference_secs: 0.00023,
+            frame_to_trajectory_secs: 0.0019,
+        })?,
+        one(ExecutionStatus {
+            header: header(),
+            arm: ARM_RIGHT,
+            state: EXECUTION_REJECTED.into(),
+            reason: "point 20: RElbowRoll = 1.5700 rad is outside its limits [0.0087, 1.5621]".into(),
+            max_tracking_error_rad: 0.0,
+        })?,
+        one(Bool { data: true })?,
     ])
 }
