@@ -16,7 +16,7 @@ use graspflow_selector::{Selector, SelectorConfig};
 use graspflow_sim::body::Body;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::render::{Lighting, Renderer};
-use graspflow_trials::{plan_trials, PlacementMode};
+use graspflow_trials::{percentile, plan_trials, PlacementMode};
 use std::process::Command;
 use std::time::Instant;
 
@@ -27,12 +27,6 @@ fn arg(name: &str, default: usize) -> usize {
         .and_then(|i| args.get(i + 1))
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
-}
-
-fn percentile(values: &mut [f64], share: f64) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let rank = (share * values.len() as f64).ceil() as usize;
-    values[rank.clamp(1, values.len()) - 1]
 }
 
 /// Frames of random placements seen from head views that show the mark, with their head state.
@@ -94,11 +88,11 @@ fn pipeline(trials: usize) -> Result<serde_json::Value> {
 fn main() -> Result<()> {
     let (trials, count) = (arg("--trials", 10), arg("--frames", 300));
     let pepper = Pepper::load(&default_urdf())?;
-    let mut floor = in_process(&frames(&pepper, count)?)?;
+    let floor = in_process(&frames(&pepper, count)?)?;
     let report = pipeline(trials)?;
     println!("| path                                  | samples | p50 ms | p99 ms |");
     println!("|---------------------------------------|--------:|-------:|-------:|");
-    let (n, p50, p99) = (floor.len(), percentile(&mut floor, 0.5), percentile(&mut floor, 0.99));
+    let (n, p50, p99) = (floor.len(), percentile(&floor, 0.5), percentile(&floor, 0.99));
     println!("| in one process (detect, SVM, GRU)     | {n:>7} | {p50:>6.3} | {p99:>6.3} |");
     let get = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
     println!(

@@ -7,7 +7,7 @@ use crate::validate::{validate, ValidationConfig};
 use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{
-    ExecutionStatus, ARM_LEFT, ARM_RIGHT, EXECUTION_ABORTED, EXECUTION_EXECUTING, EXECUTION_REJECTED,
+    ExecutionStatus, ARM_LEFT, EXECUTION_ABORTED, EXECUTION_EXECUTING, EXECUTION_REJECTED,
     EXECUTION_SUCCEEDED,
 };
 use graspflow_schemas::sensor_msgs::JointState;
@@ -81,20 +81,19 @@ impl Executor {
     }
 
     pub fn on_joint_state(&mut self, now_secs: f64, state: JointState) -> Vec<Output> {
-        let mut outputs = Vec::new();
-        if let Some(running) = &mut self.running {
+        let error = self.running.as_mut().map(|running| {
             let desired = running.plan.at(now_secs - running.started_secs);
             let error = tracking_error(&running.plan.joint_names, &desired, &state);
             running.max_error_rad = running.max_error_rad.max(error);
-            if error > self.config.path_tolerance_rad {
-                let reason = format!("tracking error {error:.3} rad exceeds the path tolerance");
-                self.measured = Some((now_secs, state));
-                return self.abort(reason);
-            }
-        }
+            error
+        });
         self.measured = Some((now_secs, state));
-        outputs.extend(self.tick(now_secs));
-        outputs
+        match error {
+            Some(error) if error > self.config.path_tolerance_rad => {
+                self.abort(format!("tracking error {error:.3} rad exceeds the path tolerance"))
+            }
+            _ => self.tick(now_secs),
+        }
     }
 
     /// A grasp request stamped `stamp` arms the executor for one trajectory.
@@ -121,7 +120,7 @@ impl Executor {
             return Vec::new();
         }
         self.armed_after = None;
-        let arm = arm_of_names(&trajectory.joint_names);
+        let arm = trajectory.joint_names.first().and_then(|name| Arm::of_joint(name));
         if self.estop {
             return rejected(arm, &trajectory.header, "emergency stop engaged");
         }
@@ -198,13 +197,9 @@ impl Executor {
         outputs
     }
 
-    /// Stops the motion in progress (e.g. when the robot backend failed) and reports why.
-    pub fn abort_with(&mut self, reason: String) -> Vec<Output> {
-        self.abort(reason)
-    }
-
-    /// Holds the arm at its measured positions and reports why.
-    fn abort(&mut self, reason: String) -> Vec<Output> {
+    /// Stops the motion in progress (a violation, or the robot backend failed): holds the arm at
+    /// its measured positions and reports why.
+    pub fn abort(&mut self, reason: String) -> Vec<Output> {
         let Some(running) = self.running.take() else { return Vec::new() };
         tracing::warn!(arm = ?running.plan.arm, "aborted: {reason}");
         let mut outputs = vec![Output::Stop(running.plan.joint_names.clone())];
@@ -249,15 +244,6 @@ fn command(names: &[String], positions: &[f64]) -> JointState {
     }
 }
 
-fn arm_of_names(names: &[String]) -> Option<Arm> {
-    let first = names.first()?;
-    if first.starts_with('L') {
-        Some(Arm::Left)
-    } else {
-        first.starts_with('R').then_some(Arm::Right)
-    }
-}
-
 fn rejected(arm: Option<Arm>, frame: &Header, reason: &str) -> Vec<Output> {
     vec![Output::Status(status(arm, frame, EXECUTION_REJECTED, reason, 0.0))]
 }
@@ -271,7 +257,7 @@ fn status(
 ) -> ExecutionStatus {
     ExecutionStatus {
         header: Header::new(frame.stamp, ""),
-        arm: if arm == Some(Arm::Right) { ARM_RIGHT } else { ARM_LEFT },
+        arm: arm.map_or(ARM_LEFT, Arm::code),
         state: state.to_string(),
         reason: reason.to_string(),
         max_tracking_error_rad: max_error_rad,

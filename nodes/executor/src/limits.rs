@@ -1,6 +1,6 @@
 //! What each arm joint may do, from the robot description.
 
-use graspflow_robot::{Arm, Pepper, ARM_JOINTS};
+use graspflow_robot::{Arm, Pepper};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimit {
@@ -44,9 +44,4 @@ impl ArmLimits {
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.joints.iter().map(|joint| joint.name.as_str())
     }
-
-    /// Index of the elbow yaw and roll among the joints (for the anti-collision table).
-    pub const ELBOW_YAW: usize = 2;
-    pub const ELBOW_ROLL: usize = 3;
-    pub const JOINTS: usize = ARM_JOINTS + 1;
 }

@@ -110,7 +110,7 @@ fn publish(executor: &mut Executor, wiring: &mut Wiring, outputs: Vec<Output>) -
             }
             Output::Start(plan) => {
                 if let Some(Err(err)) = wiring.naoqi.as_mut().map(|robot| robot.execute(&plan)) {
-                    pending.extend(executor.abort_with(err.to_string()));
+                    pending.extend(executor.abort(err.to_string()));
                 }
             }
             Output::Stop(names) => {

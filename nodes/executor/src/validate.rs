@@ -3,7 +3,7 @@
 
 use crate::limits::ArmLimits;
 use crate::plan::Plan;
-use graspflow_robot::anticollision::elbow_roll_limits;
+use graspflow_robot::anticollision::{elbow_roll_limits, ELBOW_ROLL_INDEX, ELBOW_YAW_INDEX};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 
@@ -117,7 +117,7 @@ fn within_limits(point: usize, row: &[f64], limits: &ArmLimits) -> Result<(), Re
             });
         }
     }
-    let (yaw, roll) = (row[ArmLimits::ELBOW_YAW], row[ArmLimits::ELBOW_ROLL]);
+    let (yaw, roll) = (row[ELBOW_YAW_INDEX], row[ELBOW_ROLL_INDEX]);
     let (lower, upper) = elbow_roll_limits(limits.arm, yaw);
     if roll < lower || roll > upper {
         return Err(Rejection::ElbowCollision { point, yaw, roll, lower, upper });

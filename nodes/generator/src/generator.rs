@@ -2,10 +2,10 @@
 
 use graspflow_learn::store::{StoreError, TrajectoryModel};
 use graspflow_learn::trajectory::{Point, JOINTS, POINTS};
-use graspflow_robot::anticollision::elbow_roll_limits;
+use graspflow_robot::anticollision::{elbow_roll_limits, ELBOW_ROLL_INDEX, ELBOW_YAW_INDEX};
 use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Duration;
-use graspflow_schemas::graspflow_msgs::{ArmChoice, ARM_LEFT};
+use graspflow_schemas::graspflow_msgs::ArmChoice;
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
@@ -28,10 +28,6 @@ pub struct Generated {
     pub projected_points: usize,
 }
 
-/// Elbow yaw and roll among an arm's six values.
-const ELBOW_YAW: usize = 2;
-const ELBOW_ROLL: usize = 3;
-
 /// Brings each generated point's elbow roll inside NAOqi's anti-collision range for its elbow
 /// yaw. Demonstrated grasps of near positions end on that boundary, so a network trained on them
 /// lands on either side of it; the executor would (rightly) reject the far side. Returns how many
@@ -39,10 +35,10 @@ const ELBOW_ROLL: usize = 3;
 fn project_elbows(arm: Arm, points: &mut [Point; POINTS]) -> usize {
     let mut moved = 0;
     for point in points.iter_mut().skip(1) {
-        let (lower, upper) = elbow_roll_limits(arm, point[ELBOW_YAW]);
-        let inside = point[ELBOW_ROLL].clamp(lower, upper);
-        if inside != point[ELBOW_ROLL] {
-            point[ELBOW_ROLL] = inside;
+        let (lower, upper) = elbow_roll_limits(arm, point[ELBOW_YAW_INDEX]);
+        let inside = point[ELBOW_ROLL_INDEX].clamp(lower, upper);
+        if inside != point[ELBOW_ROLL_INDEX] {
+            point[ELBOW_ROLL_INDEX] = inside;
             moved += 1;
         }
     }
@@ -73,7 +69,7 @@ impl Generator {
     }
 
     pub fn generate(&self, choice: &ArmChoice) -> Result<Generated, GenerateError> {
-        let arm = if choice.arm == ARM_LEFT { Arm::Left } else { Arm::Right };
+        let arm = Arm::from_code(choice.arm);
         let start = self.start_of(arm)?;
         let model = &self.models[usize::from(arm == Arm::Right)];
         let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];

@@ -3,9 +3,8 @@
 use crate::Generator;
 use graspflow_learn::store::default_model_dir;
 use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
-use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Time;
-use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming, ARM_LEFT, ARM_RIGHT};
+use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
@@ -68,7 +67,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         if let Some(timing) = &timing {
             timing.publish(&TrajectoryTiming {
                 header: generated.trajectory.header.clone(),
-                arm: if generated.arm == Arm::Left { ARM_LEFT } else { ARM_RIGHT },
+                arm: generated.arm.code(),
                 inference_secs: generated.inference_secs,
                 frame_to_trajectory_secs: secs_since(&choice.header.stamp),
             })?;

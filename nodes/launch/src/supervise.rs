@@ -121,7 +121,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchErro
     Ok(RunSummary {
         reason,
         nodes: summaries(&nodes),
-        reports: reports(&nodes),
+        reports: reports(&nodes, &options.run_dir),
         run_dir: options.run_dir.clone(),
         stale_iceoryx2_nodes_removed: removed,
     })
@@ -321,10 +321,10 @@ fn report_path(run_dir: &Path, id: &str) -> PathBuf {
 }
 
 /// The reports that nodes wrote; one that does not parse is logged and left out.
-fn reports(nodes: &[Supervised]) -> Vec<(String, serde_json::Value)> {
+fn reports(nodes: &[Supervised], run_dir: &Path) -> Vec<(String, serde_json::Value)> {
     let mut found = Vec::new();
     for s in nodes {
-        let Some(path) = s.spec.parent().map(|dir| report_path(dir, &s.node.id)) else { continue };
+        let path = report_path(run_dir, &s.node.id);
         let Ok(text) = std::fs::read_to_string(&path) else { continue };
         match serde_json::from_str(&text) {
             Ok(value) => found.push((s.node.id.clone(), value)),

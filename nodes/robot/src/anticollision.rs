@@ -3,6 +3,10 @@
 
 use crate::pepper::Arm;
 
+/// Where elbow yaw and elbow roll stand among an arm's joints (`Arm::joint_names` order).
+pub const ELBOW_YAW_INDEX: usize = 2;
+pub const ELBOW_ROLL_INDEX: usize = 3;
+
 /// LElbowYaw (deg) -> (LElbowRoll min, max) (deg), from shared/pepper-facts.md.
 const LEFT_ELBOW: [(f64, f64, f64); 5] = [
     (-119.5, -78.0, -0.5),

@@ -16,6 +16,32 @@ pub enum Arm {
 }
 
 impl Arm {
+    /// The arm a joint belongs to, by its name (`L...` or `R...`); `None` for head joints.
+    pub fn of_joint(name: &str) -> Option<Self> {
+        if name.starts_with('L') {
+            Some(Self::Left)
+        } else {
+            name.starts_with('R').then_some(Self::Right)
+        }
+    }
+
+    /// The `uint8` that `graspflow_msgs` messages carry (`LEFT=0`, `RIGHT=1`).
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Left => graspflow_schemas::graspflow_msgs::ARM_LEFT,
+            Self::Right => graspflow_schemas::graspflow_msgs::ARM_RIGHT,
+        }
+    }
+
+    /// The arm of a message's `uint8` code; anything but `LEFT` is the right arm.
+    pub fn from_code(code: u8) -> Self {
+        if code == graspflow_schemas::graspflow_msgs::ARM_LEFT {
+            Self::Left
+        } else {
+            Self::Right
+        }
+    }
+
     /// Shoulder pitch, shoulder roll, elbow yaw, elbow roll, wrist yaw, then the hand.
     pub fn joint_names(&self) -> [&'static str; ARM_JOINTS + 1] {
         match self {

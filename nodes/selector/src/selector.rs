@@ -1,9 +1,8 @@
 //! The selection logic, free of any transport: head angles by stamp, then the SVM.
 
 use graspflow_learn::svm::ArmSelector;
-use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Time;
-use graspflow_schemas::graspflow_msgs::{ArmChoice, MarkerDetection, ARM_LEFT, ARM_RIGHT};
+use graspflow_schemas::graspflow_msgs::{ArmChoice, MarkerDetection};
 use graspflow_schemas::sensor_msgs::JointState;
 use std::collections::VecDeque;
 
@@ -116,7 +115,7 @@ impl Selector {
         let arm = self.svm.choose(&features);
         ArmChoice {
             header: detection.header.clone(),
-            arm: if arm == Arm::Left { ARM_LEFT } else { ARM_RIGHT },
+            arm: arm.code(),
             cx: detection.cx,
             cy: detection.cy,
             head_pitch,

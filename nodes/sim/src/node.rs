@@ -12,7 +12,7 @@ use crate::Rng;
 use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_robot::{default_urdf, Arm, Pepper, ToolPoint, ARM_JOINTS};
 use graspflow_schemas::builtin_interfaces::Time;
-use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult, ARM_LEFT, ARM_RIGHT};
+use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult, ARM_LEFT};
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
@@ -235,12 +235,7 @@ impl Sim {
                 }
                 Ok(false) => {}
             }
-            let arm = if name.starts_with('L') {
-                Some(Arm::Left)
-            } else {
-                name.starts_with('R').then_some(Arm::Right)
-            };
-            if let (Some(trial), Some(arm)) = (self.trial.as_mut(), arm) {
+            if let (Some(trial), Some(arm)) = (self.trial.as_mut(), Arm::of_joint(name)) {
                 trial.moving = Some((arm, now));
             }
         }
@@ -272,7 +267,7 @@ impl Sim {
             header: Header::new(Time::now(), "torso"),
             trial,
             success,
-            arm: if arm == Arm::Left { ARM_LEFT } else { ARM_RIGHT },
+            arm: arm.code(),
             hand_error_mm,
             tool_point: self.world.tool().name().to_string(),
             reason: if success {

@@ -23,4 +23,4 @@ mod setup;
 mod tally;
 
 pub use setup::{plan_trials, PlacementMode, TrialSetup};
-pub use tally::{Outcome, Report, Tally};
+pub use tally::{percentile, Outcome, Report, Tally};

@@ -6,8 +6,7 @@ use graspflow_robot::{default_urdf, Arm, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
 use graspflow_schemas::graspflow_msgs::{
-    ExecutionStatus, GraspRequest, GraspResult, TrajectoryTiming, ARM_LEFT, EXECUTION_ABORTED,
-    EXECUTION_REJECTED,
+    ExecutionStatus, GraspRequest, GraspResult, TrajectoryTiming, EXECUTION_ABORTED, EXECUTION_REJECTED,
 };
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
@@ -135,12 +134,12 @@ fn run_trial(
                 tally.aborted += 1;
             }
             let reason = format!("{}: {}", status.state, status.reason);
-            return Ok(Outcome { arm: Some(arm(status.arm)), reason, ..base });
+            return Ok(Outcome { arm: Some(Arm::from_code(status.arm)), reason, ..base });
         }
         if let Some(result) = receive(&mut wiring.result, WAIT).filter(|r| r.trial == setup.trial) {
             tool_point.clone_from(&result.tool_point);
             let hand_error_mm = Some(result.hand_error_mm).filter(|e| e.is_finite());
-            let arm = hand_error_mm.map(|_| arm(result.arm));
+            let arm = hand_error_mm.map(|_| Arm::from_code(result.arm));
             return Ok(Outcome {
                 success: result.success,
                 arm,
@@ -190,14 +189,6 @@ fn request(setup: &TrialSetup) -> GraspRequest {
         torso_from_cube: Point { x: cube.x, y: cube.y, z: cube.z },
         head_pitch: setup.head_pitch_rad,
         head_yaw: setup.head_yaw_rad,
-    }
-}
-
-fn arm(code: u8) -> Arm {
-    if code == ARM_LEFT {
-        Arm::Left
-    } else {
-        Arm::Right
     }
 }
 
