@@ -6,6 +6,7 @@ mod examples;
 mod learn_cmds;
 mod pipeline_cmds;
 mod programs;
+mod record_cmds;
 mod sim_cmds;
 mod topic;
 
@@ -99,6 +100,101 @@ enum SimCommand {
     },
 }
 
+#[derive(Subcommand, Debug)]
+enum McapCommand {
+    /// Topics, types, message counts, time range, metadata, and whether the file is complete.
+    Info {
+        file: PathBuf,
+        /// One JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write what can be read of a damaged recording to a new, complete file.
+    Recover { input: PathBuf, output: PathBuf },
+}
+
+/// `graspflow replay`'s options.
+#[derive(clap::Args, Debug)]
+struct ReplayCli {
+    recording: PathBuf,
+    /// The pipeline the recording is replayed into.
+    #[arg(long)]
+    pipeline: PathBuf,
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    overrides: Vec<String>,
+    /// Nodes the recording stands in for (not started; their recorded outputs are replayed).
+    #[arg(long, value_delimiter = ',')]
+    replace: Vec<String>,
+    /// Or: the only nodes to start; the recording stands in for all the others.
+    #[arg(long, value_delimiter = ',')]
+    keep: Vec<String>,
+    /// Replay only these recorded topics.
+    #[arg(long, value_delimiter = ',')]
+    topics: Vec<String>,
+    /// Scale the recorded clock (2 = twice as fast).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    #[arg(long, conflicts_with = "lockstep")]
+    as_fast_as_possible: bool,
+    /// Each input only after the outputs recorded before it came back: deterministic.
+    #[arg(long)]
+    lockstep: bool,
+    /// How long lockstep waits for one output.
+    #[arg(long, default_value_t = 2.0)]
+    timeout_secs: f64,
+    /// Compare the replayed outputs with the recorded ones; exit 1 on a difference.
+    #[arg(long)]
+    check: bool,
+    /// Compare against this recording's messages instead (e.g. an earlier replay's --output).
+    #[arg(long, requires = "check")]
+    against: Option<PathBuf>,
+    /// Write the replayed outputs to this MCAP file.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Numbers closer than this are equal in --check.
+    #[arg(long, default_value_t = 1e-9)]
+    tolerance: f64,
+    #[arg(long, default_value = "runs")]
+    run_dir: PathBuf,
+    /// End with a JSON summary on the last line.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ReplayCli {
+    fn into_args(self) -> Result<record_cmds::ReplayArgs> {
+        use graspflow_recording::Pace;
+        if !(self.speed.is_finite() && self.speed > 0.0) {
+            bail!("--speed must be a number above 0, not {}", self.speed);
+        }
+        if !(self.timeout_secs.is_finite() && self.timeout_secs > 0.0) {
+            bail!("--timeout-secs must be a number of seconds above 0, not {}", self.timeout_secs);
+        }
+        let pace = match (self.lockstep, self.as_fast_as_possible) {
+            (true, _) => {
+                Pace::Lockstep { output_timeout: std::time::Duration::from_secs_f64(self.timeout_secs) }
+            }
+            (false, true) => Pace::AsFastAsPossible,
+            (false, false) => Pace::Recorded { speed: self.speed },
+        };
+        Ok(record_cmds::ReplayArgs {
+            recording: self.recording,
+            pipeline: self.pipeline,
+            overrides: self.overrides,
+            replace: self.replace,
+            keep: self.keep,
+            topics: self.topics,
+            pace,
+            check: self.check,
+            against: self.against,
+            output: self.output,
+            tolerance: self.tolerance,
+            run_root: self.run_dir,
+            json: self.json,
+        })
+    }
+}
+
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum GraphFormat {
     Mermaid,
@@ -160,6 +256,31 @@ enum Command {
         /// End with the nodes' reports as one JSON object on the last line of standard output.
         #[arg(long)]
         json: bool,
+        /// Record the graph's topics to this MCAP file (a `recorder` node is added).
+        #[arg(long, value_name = "FILE.mcap")]
+        record: Option<PathBuf>,
+        /// With --record: only these topics.
+        #[arg(long, value_delimiter = ',', requires = "record")]
+        record_topics: Vec<String>,
+    },
+    /// Record the topics of a running pipeline to an MCAP file (all unless some are named).
+    Record {
+        /// The pipeline that is running (its topics, types, backends and rendezvous).
+        #[arg(long)]
+        pipeline: PathBuf,
+        #[arg(short, long, value_name = "FILE.mcap")]
+        output: PathBuf,
+        topics: Vec<String>,
+        /// Stop after this many seconds (else at Ctrl-C).
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
+    },
+    /// Replay a recording into a pipeline in place of some of its nodes.
+    Replay(ReplayCli),
+    /// Look into MCAP recordings.
+    Mcap {
+        #[command(subcommand)]
+        command: McapCommand,
     },
     /// Watch the topics of a running graph.
     Topic {
@@ -257,7 +378,17 @@ fn run(command: Command) -> Result<ExitCode> {
                 GraphFormat::Dot => print!("{}", pipeline_cmds::dot(&graph)),
             }
         }
-        Command::Run { pipeline, overrides, duration_secs, host, run_dir, grace, json } => {
+        Command::Run {
+            pipeline,
+            overrides,
+            duration_secs,
+            host,
+            run_dir,
+            grace,
+            json,
+            record,
+            record_topics,
+        } => {
             let args = pipeline_cmds::RunArgs {
                 file: pipeline,
                 overrides,
@@ -266,8 +397,18 @@ fn run(command: Command) -> Result<ExitCode> {
                 run_root: run_dir,
                 grace_secs: grace,
                 json,
+                record: record.map(|file| (file, record_topics)),
             };
             pipeline_cmds::run(args)?
+        }
+        Command::Record { pipeline, output, topics, duration_secs } => {
+            let graph = pipeline_cmds::load(&pipeline, &[])?;
+            record_cmds::record(&graph, &output, &topics, duration_secs)?
+        }
+        Command::Replay(cli) => record_cmds::replay(&cli.into_args()?)?,
+        Command::Mcap { command: McapCommand::Info { file, json } } => record_cmds::info(&file, json)?,
+        Command::Mcap { command: McapCommand::Recover { input, output } } => {
+            record_cmds::recover(&input, &output)?
         }
         Command::Topic { command } => match command {
             TopicCommand::List { target } => topic::list(&target)?,

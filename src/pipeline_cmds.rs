@@ -87,11 +87,16 @@ pub struct RunArgs {
     pub grace_secs: f64,
     /// Print the nodes' reports as one JSON object on the last line of standard output.
     pub json: bool,
+    /// Record to this file: these topics, or all when none are named.
+    pub record: Option<(PathBuf, Vec<String>)>,
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
     graspflow_node::logging::init(Some("launch"));
-    let graph = load(&args.file, &args.overrides)?;
+    let mut graph = load(&args.file, &args.overrides)?;
+    if let Some((file, topics)) = &args.record {
+        graph = crate::record_cmds::with_recorder(graph, file, topics)?;
+    }
     let stamp =
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs();
     let options = RunOptions {

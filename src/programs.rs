@@ -30,6 +30,7 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_executor::node::PROGRAM, graspflow_executor::node::run),
     program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),
     program!(graspflow_trials::node::PROGRAM, graspflow_trials::node::run),
+    program!(graspflow_recording::node::PROGRAM, graspflow_recording::node::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

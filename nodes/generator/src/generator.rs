@@ -5,12 +5,17 @@ use graspflow_learn::trajectory::{Point, JOINTS, POINTS};
 use graspflow_robot::anticollision::{elbow_roll_limits, ELBOW_ROLL_INDEX, ELBOW_YAW_INDEX};
 use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Duration;
+use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::ArmChoice;
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use std::collections::VecDeque;
 use std::path::Path;
 use std::time::Instant;
+
+/// Joint states kept to find the one at a frame's stamp (a second at 50 Hz).
+const HISTORY: usize = 50;
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GenerateError {
@@ -50,7 +55,8 @@ fn project_elbows(arm: Arm, points: &mut [Point; POINTS]) -> usize {
 pub struct Generator {
     models: [TrajectoryModel; 2],
     duration_secs: f64,
-    latest: Option<JointState>,
+    /// Recent joint states, oldest first.
+    states: VecDeque<JointState>,
 }
 
 impl Generator {
@@ -61,16 +67,26 @@ impl Generator {
     }
 
     pub fn new(models: [TrajectoryModel; 2], duration_secs: f64) -> Self {
-        Self { models, duration_secs, latest: None }
+        Self { models, duration_secs, states: VecDeque::with_capacity(HISTORY) }
     }
 
     pub fn on_joint_state(&mut self, state: JointState) {
-        self.latest = Some(state);
+        if self.states.len() == HISTORY {
+            self.states.pop_front();
+        }
+        self.states.push_back(state);
+    }
+
+    /// The latest state stamped at or before `stamp` (the oldest kept if all are later). Never
+    /// a later one: whether it had arrived would depend on which message came first.
+    fn state_at(&self, stamp: &Time) -> Option<&JointState> {
+        let at = stamp.as_nanos();
+        self.states.iter().rev().find(|s| s.header.stamp.as_nanos() <= at).or(self.states.front())
     }
 
     pub fn generate(&self, choice: &ArmChoice) -> Result<Generated, GenerateError> {
         let arm = Arm::from_code(choice.arm);
-        let start = self.start_of(arm)?;
+        let start = self.start_of(arm, &choice.header.stamp)?;
         let model = &self.models[usize::from(arm == Arm::Right)];
         let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];
         let began = Instant::now();
@@ -81,12 +97,13 @@ impl Generator {
         Ok(Generated { trajectory, arm, inference_secs, projected_points })
     }
 
-    /// J0: the arm's measured joints, in the network's order.
-    fn start_of(&self, arm: Arm) -> Result<Point, GenerateError> {
+    /// J0: the arm's measured joints when the frame was taken, in the network's order.
+    fn start_of(&self, arm: Arm, stamp: &Time) -> Result<Point, GenerateError> {
         let names = arm.joint_names();
+        let state = self.state_at(stamp);
         let mut start = [0.0; JOINTS];
         for (value, joint) in start.iter_mut().zip(names) {
-            let position = self.latest.as_ref().and_then(|state| state.position_of(joint));
+            let position = state.and_then(|state| state.position_of(joint));
             *value = position.ok_or_else(|| GenerateError::NoArmState { joint: joint.to_string() })?;
         }
         Ok(start)

@@ -3,7 +3,8 @@
 //! measured joint state (the paper's one-to-many generator).
 //!
 //! - Subscribes to `choice` (`graspflow_msgs/msg/ArmChoice`) and `joint_states`
-//!   (`sensor_msgs/msg/JointState`, the latest one gives J0).
+//!   (`sensor_msgs/msg/JointState`: the latest one stamped at or before the frame gives J0, so
+//!   the trajectory does not depend on which message arrived first).
 //! - Publishes `trajectory` (`trajectory_msgs/msg/JointTrajectory`: the arm's 6 joints, 21 points
 //!   evenly spaced over `duration_secs`, the first being J0, stamped with the camera frame's stamp)
 //!   and `timing` (`graspflow_msgs/msg/TrajectoryTiming`: inference time and

@@ -19,7 +19,9 @@ mod validate;
 pub use diagnostic::{Diagnostic, PipelineError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 pub use raw::{OnExit, RestartPolicy};
-pub use supervise::{run, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason, DEFAULT_RENDEZVOUS};
+pub use supervise::{
+    run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason, DEFAULT_RENDEZVOUS,
+};
 
 use graspflow_node::ProgramInfo;
 use std::path::Path;

@@ -98,7 +98,16 @@ struct Supervised<'g> {
 
 /// Runs `graph` until its sources finish, the duration ends, a signal arrives, or a node fails.
 pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchError> {
-    let stop = stop_flag()?;
+    run_until(graph, options, Arc::new(AtomicBool::new(false)))
+}
+
+/// [`run`], also stopping when `stop` is set (by the caller, or by SIGINT/SIGTERM).
+pub fn run_until(
+    graph: &Graph,
+    options: &RunOptions,
+    stop: Arc<AtomicBool>,
+) -> Result<RunSummary, LaunchError> {
+    register_signals(&stop)?;
     let router = ZenohRouter::start(&router_config(&graph.bus.zenoh))?;
     tracing::info!(endpoints = ?router.endpoints(), "zenoh rendezvous listening");
     let mut nodes = prepare(graph, options, router.endpoints())?;
@@ -127,12 +136,11 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchErro
     })
 }
 
-fn stop_flag() -> Result<Arc<AtomicBool>, LaunchError> {
-    let stop = Arc::new(AtomicBool::new(false));
+fn register_signals(stop: &Arc<AtomicBool>) -> Result<(), LaunchError> {
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&stop)).map_err(LaunchError::Signals)?;
+        signal_hook::flag::register(signal, Arc::clone(stop)).map_err(LaunchError::Signals)?;
     }
-    Ok(stop)
+    Ok(())
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> LaunchError + '_ {

@@ -6,8 +6,10 @@
 //! - Publishes `choice` (`graspflow_msgs/msg/ArmChoice`): the arm, the four features it was chosen
 //!   from and the SVM's decision value, stamped with the camera frame's stamp.
 //!
-//! A detection is paired with the joint state nearest its stamp; it is skipped (logged, counted)
-//! when no mark was found, when no joint state lies within `match_tolerance_secs` of it, or when
+//! A detection is paired with the latest joint state stamped at or before the frame (never a
+//! later one, so the choice does not depend on which message arrived first, and a lockstep
+//! replay gives the same choices); it is skipped (logged, counted) when no mark was found, when
+//! that state is more than `match_tolerance_secs` older than the frame, or when
 //! the head was turning faster than `max_head_speed_rad_per_s` (the image and the head angles
 //! would not describe the same view).
 //!

@@ -26,8 +26,8 @@ impl Default for SelectorConfig {
 pub enum Skip {
     #[error("no mark in the frame")]
     NoMark,
-    #[error("no head joint state within {tolerance_secs} s of the frame (nearest {nearest_secs:?} s away)")]
-    NoHeadState { tolerance_secs: f64, nearest_secs: Option<f64> },
+    #[error("no head joint state within {tolerance_secs} s before the frame (the latest before it is {age_secs:?} s older)")]
+    NoHeadState { tolerance_secs: f64, age_secs: Option<f64> },
     #[error("the head was turning at {speed_rad_per_s:.3} rad/s")]
     HeadMoving { speed_rad_per_s: f64 },
 }
@@ -65,11 +65,15 @@ impl HeadTrack {
         }
     }
 
-    fn nearest(&self, stamp_nanos: i64) -> Option<(HeadSample, f64)> {
+    /// The latest sample taken at or before `stamp_nanos`, and how much earlier. Never a later
+    /// one: whether it had arrived would depend on which message came first, and a replay
+    /// would not give the same choice.
+    fn at_or_before(&self, stamp_nanos: i64) -> Option<(HeadSample, f64)> {
         self.samples
             .iter()
-            .map(|s| (*s, (s.stamp_nanos - stamp_nanos).abs() as f64 * 1e-9))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|s| s.stamp_nanos <= stamp_nanos)
+            .max_by_key(|s| s.stamp_nanos)
+            .map(|s| (*s, (stamp_nanos - s.stamp_nanos) as f64 * 1e-9))
     }
 }
 
@@ -99,10 +103,10 @@ impl Selector {
             return Err(Skip::NoMark);
         }
         let tolerance_secs = self.config.match_tolerance_secs;
-        let nearest = self.head.nearest(nanos(&detection.header.stamp));
-        let head = match nearest {
-            Some((head, gap_secs)) if gap_secs <= tolerance_secs => head,
-            _ => return Err(Skip::NoHeadState { tolerance_secs, nearest_secs: nearest.map(|n| n.1) }),
+        let before = self.head.at_or_before(nanos(&detection.header.stamp));
+        let head = match before {
+            Some((head, age_secs)) if age_secs <= tolerance_secs => head,
+            _ => return Err(Skip::NoHeadState { tolerance_secs, age_secs: before.map(|n| n.1) }),
         };
         if head.speed_rad_per_s > self.config.max_head_speed_rad_per_s {
             return Err(Skip::HeadMoving { speed_rad_per_s: head.speed_rad_per_s });

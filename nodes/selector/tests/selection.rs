@@ -1,4 +1,4 @@
-//! The selector pairs a detection with the head state nearest its stamp, skips what it cannot
+//! The selector pairs a detection with the head state at or before its stamp, skips what it cannot
 //! use, and asks the SVM.
 
 use graspflow_learn::svm::{ArmSelector, SvmConfig};
@@ -48,12 +48,17 @@ fn detection(stamp_nanos: u64, cx: f64) -> MarkerDetection {
 }
 
 #[test]
-fn a_detection_takes_the_head_angles_nearest_its_stamp() {
+fn a_detection_takes_the_head_angles_at_or_before_its_stamp() {
     let mut selector = selector();
     selector.on_joint_state(&head(T0, 0.10, 0.20, 0.0));
-    selector.on_joint_state(&head(T0 + 20_000_000, 0.11, 0.21, 0.0));
+    selector.on_joint_state(&head(T0 + 10_000_000, 0.105, 0.205, 0.0));
+    selector.on_joint_state(&head(T0 + 16_000_000, 0.11, 0.21, 0.0));
     let choice = selector.on_detection(&detection(T0 + 15_000_000, 60.0)).expect("a choice");
-    assert_eq!((choice.head_yaw, choice.head_pitch), (0.11, 0.21));
+    assert_eq!(
+        (choice.head_yaw, choice.head_pitch),
+        (0.105, 0.205),
+        "the latest before, not the nearest after"
+    );
     assert_eq!(choice.header.stamp, Time::from_nanos(T0 + 15_000_000), "the frame's stamp");
     assert_eq!(choice.arm, ARM_LEFT);
     assert!(choice.decision_value < 0.0, "left side of the boundary: {}", choice.decision_value);
@@ -70,11 +75,11 @@ fn unusable_detections_are_skipped_with_the_reason() {
     assert_eq!(selector.on_detection(&nothing), Err(Skip::NoMark));
     assert!(matches!(
         selector.on_detection(&detection(T0, 100.0)),
-        Err(Skip::NoHeadState { nearest_secs: None, .. })
+        Err(Skip::NoHeadState { age_secs: None, .. })
     ));
     selector.on_joint_state(&head(T0, 0.0, 0.2, 0.0));
     let late = detection(T0 + 100_000_000, 100.0);
-    assert!(matches!(selector.on_detection(&late), Err(Skip::NoHeadState { nearest_secs: Some(_), .. })));
+    assert!(matches!(selector.on_detection(&late), Err(Skip::NoHeadState { age_secs: Some(_), .. })));
     selector.on_joint_state(&head(T0 + 100_000_000, 0.0, 0.2, 0.8));
     assert!(matches!(selector.on_detection(&late), Err(Skip::HeadMoving { .. })));
 }
