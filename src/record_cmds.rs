@@ -314,6 +314,7 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
         })
     };
     let bus = client_bus(&plan.graph, "replay");
+    wait_for_rendezvous(&bus, &stop);
     let outcome = graspflow_recording::replay(
         &bus,
         &recording,
@@ -328,6 +329,17 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
     let summary = supervisor.join().map_err(|_| anyhow::anyhow!("the supervisor thread panicked"))??;
     let outcome = outcome?;
     report(args, &recording, &plan, &outcome, &summary.run_dir)
+}
+
+/// Until the launcher's zenoh rendezvous accepts this client (it starts in another thread).
+fn wait_for_rendezvous(bus: &Bus, stop: &AtomicBool) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    while bus.list_topics(Duration::from_millis(100)).is_err()
+        && !stop.load(Ordering::Relaxed)
+        && std::time::Instant::now() < deadline
+    {
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
 
 fn report(

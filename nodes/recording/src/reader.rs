@@ -95,8 +95,8 @@ impl Recording {
             }
         }
         scan.recording.complete = footer && bytes.ends_with(mcap::MAGIC);
-        if !footer && scan.recording.damage.is_empty() {
-            scan.recording.damage.push("no footer: the recording was not closed (the recorder was killed, or the file was cut); everything up to the last complete chunk was read".into());
+        if !footer {
+            scan.recording.damage.insert(0, "no footer: the recording was not closed (the recorder was killed, or the file was cut); everything up to the last complete chunk was read".into());
         }
         Ok(scan.recording)
     }

@@ -1,0 +1,215 @@
+//! Recording and replay with real processes: a sim run recorded with `run --record`, replayed in
+//! lockstep twice into the vision and learning nodes, each replay identical to the recording and
+//! to the other; the file read by independent readers (Python `mcap` and `rosbags`); a recorder
+//! killed with SIGKILL leaves a file that still reads, and `mcap recover` completes it.
+
+use graspflow_recording::Recording;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
+const DEADLINE: Duration = Duration::from_secs(300);
+
+fn scratch(name: &str) -> (String, PathBuf) {
+    let prefix = format!("gf-test-{name}-{}", std::process::id());
+    let dir = std::env::temp_dir().join(&prefix);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    (prefix, dir)
+}
+
+/// `text` with its own prefix and a unix-socket rendezvous, so tests do not share a bus.
+fn isolate(text: &str, dir: &Path, prefix: &str, bus_prefix: &str) -> PathBuf {
+    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
+    let isolated =
+        text.replace(&format!("  prefix: {bus_prefix}\n"), &format!("  prefix: {prefix}\n")).replace(
+            "    multicast_scouting: false\n",
+            &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
+        );
+    assert_ne!(isolated, text, "the pipeline's bus section changed: update this test");
+    let path = dir.join("pipeline.yaml");
+    std::fs::write(&path, isolated).expect("write pipeline");
+    path
+}
+
+/// Waits for `child` up to the deadline, killing it if it overruns.
+fn finish(mut child: Child, what: &str) -> Output {
+    let deadline = Instant::now() + DEADLINE;
+    while child.try_wait().expect("wait").is_none() {
+        if Instant::now() >= deadline {
+            let _ = child.kill();
+            panic!("{what} did not end within {DEADLINE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn graspflow(args: &[&str], what: &str) -> Output {
+    let child = Command::new(GRASPFLOW).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn();
+    finish(child.expect("spawn graspflow"), what)
+}
+
+fn last_json(output: &Output) -> serde_json::Value {
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let last = stdout.lines().last().unwrap_or_default();
+    serde_json::from_str(last).unwrap_or_else(|_| panic!("no JSON last line in:\n{stdout}"))
+}
+
+fn replay(recording: &Path, pipeline: &Path, runs: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["replay", path(recording), "--pipeline", path(pipeline), "--run-dir", path(runs)];
+    args.extend(["--keep", "detector,selector,generator", "--lockstep", "--check", "--json"]);
+    args.extend(extra);
+    let output = graspflow(&args, "graspflow replay");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "replay failed:\n{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
+    last_json(&output)
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn ensure_python_readers() {
+    let have = |module: &str| Command::new("python3").args(["-c", &format!("import {module}")]).status();
+    if !(have("mcap").is_ok_and(|s| s.success()) && have("rosbags").is_ok_and(|s| s.success())) {
+        let status =
+            Command::new("python3").args(["-m", "pip", "install", "--quiet", "mcap", "rosbags"]).status();
+        assert!(status.is_ok_and(|s| s.success()), "pip install mcap rosbags failed");
+    }
+}
+
+#[test]
+fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
+    let (prefix, dir) = scratch("record-replay");
+    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
+        .expect("read pipelines/grasp_sim.yaml");
+    let pipeline = isolate(&committed, &dir, &prefix, "grasp-sim");
+    let (runs, recording) = (dir.join("runs"), dir.join("run.mcap"));
+    let args = ["run", path(&pipeline), "--set", "trials.count=1", "--set", "trials.placement=grid"];
+    let run = graspflow(
+        &[&args[..], &["--run-dir", path(&runs), "--record", path(&recording)]].concat(),
+        "graspflow run",
+    );
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stdout));
+
+    let file = Recording::open(&recording).expect("the recording opens");
+    assert!(file.complete && file.damage.is_empty(), "{:?}", file.damage);
+    let metadata = &file.metadata["graspflow"];
+    assert!(
+        metadata.contains_key("git_revision") && metadata.contains_key("model.generator"),
+        "{metadata:?}"
+    );
+
+    let first = replay(&recording, &pipeline, &runs, &["--output", path(&dir.join("replay1.mcap"))]);
+    assert_eq!(first["differences"], 0, "{first}");
+    assert_eq!(first["timeouts"], 0, "{first}");
+    assert!(first["compared"].as_u64().unwrap_or(0) > 20, "outputs were compared: {first}");
+    let second = replay(&recording, &pipeline, &runs, &["--against", path(&dir.join("replay1.mcap"))]);
+    assert_eq!(second["differences"], 0, "the second replay equals the first: {second}");
+    assert_eq!(second["compared"], first["outputs"], "{second}");
+
+    ensure_python_readers();
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/read_mcap.py");
+    let read = Command::new("python3").arg(script).arg(&recording).output().expect("python3");
+    let stdout = String::from_utf8_lossy(&read.stdout);
+    assert!(read.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&read.stderr));
+    let counts: serde_json::Value = serde_json::from_str(stdout.trim()).expect("json");
+    let decoded: u64 = counts["topics"]
+        .as_object()
+        .expect("topics")
+        .values()
+        .map(|t| t["decoded"].as_u64().unwrap_or(0))
+        .sum();
+    assert_eq!(decoded as usize, file.messages.len(), "every message decodes elsewhere too: {counts}");
+}
+
+const COUNTER_PIPELINE: &str = "name: record-kill
+bus:
+  prefix: record-kill
+  zenoh:
+    multicast_scouting: false
+nodes:
+  - id: counter
+    program: counter
+    params: {rate_hz: 200}
+    outputs:
+      count: {topic: /count}
+  - id: sink
+    program: sink
+    inputs:
+      in: {topic: /count}
+";
+
+#[test]
+fn a_recorder_killed_mid_run_leaves_a_readable_file_that_recover_completes() {
+    let (prefix, dir) = scratch("record-kill");
+    let pipeline = isolate(COUNTER_PIPELINE, &dir, &prefix, "record-kill");
+    let runs = dir.join("runs");
+    let mut run = Command::new(GRASPFLOW)
+        .args(["run", path(&pipeline), "--for", "60", "--run-dir", path(&runs)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("graspflow run");
+    let file = dir.join("killed.mcap");
+    let mut recorder = Command::new(GRASPFLOW)
+        .args(["record", "--pipeline", path(&pipeline), "-o", path(&file)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("graspflow record");
+    // Wait for at least two flushed chunks' worth of messages in the file, then SIGKILL.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let read = loop {
+        std::thread::sleep(Duration::from_millis(500));
+        let read = std::fs::read(&file).ok().and_then(|bytes| Recording::from_bytes(&file, &bytes).ok());
+        if read.as_ref().is_some_and(|r| r.messages.len() >= 300) || Instant::now() > deadline {
+            break read;
+        }
+    };
+    recorder.kill().expect("SIGKILL the recorder");
+    let _ = recorder.wait();
+    let _ = nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(run.id() as i32),
+        nix::sys::signal::Signal::SIGTERM,
+    );
+    let _ = run.wait();
+    assert!(read.is_some_and(|r| r.messages.len() >= 300), "the recorder wrote chunks while running");
+
+    let killed = Recording::open(&file).expect("a killed recording still opens");
+    assert!(!killed.complete, "no footer was written");
+    assert!(killed.damage.iter().any(|d| d.contains("not closed")), "{:?}", killed.damage);
+    assert!(killed.messages.len() >= 300, "{} messages survived", killed.messages.len());
+    let info = graspflow(&["mcap", "info", path(&file)], "graspflow mcap info");
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(info.status.success() && text.contains("NOT closed properly"), "{text}");
+
+    let recovered = dir.join("recovered.mcap");
+    let output = graspflow(&["mcap", "recover", path(&file), path(&recovered)], "graspflow mcap recover");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let whole = Recording::open(&recovered).expect("the recovered file opens");
+    assert!(whole.complete && whole.damage.is_empty(), "{:?}", whole.damage);
+    assert_eq!(whole.messages, killed.messages);
+}
+
+#[test]
+fn bad_recordings_are_clear_errors() {
+    let (_, dir) = scratch("record-bad");
+    let empty = dir.join("empty.mcap");
+    std::fs::write(&empty, b"").expect("write");
+    let output = graspflow(&["mcap", "info", path(&empty)], "graspflow mcap info");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success() && stderr.contains("empty.mcap") && stderr.contains("empty file"),
+        "{stderr}"
+    );
+    let yaml = dir.join("pipeline.mcap");
+    std::fs::write(&yaml, COUNTER_PIPELINE).expect("write");
+    let output = graspflow(
+        &["replay", path(&yaml), "--pipeline", "pipelines/grasp_sim.yaml", "--keep", "detector"],
+        "replay",
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success() && stderr.contains("not an MCAP file"), "{stderr}");
+}
