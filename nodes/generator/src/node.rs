@@ -45,10 +45,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
     let mut projected = 0u64;
     while !ctx.should_stop() {
+        let Some(choice) = receive(&mut choices, WAIT) else { continue };
+        // The states that came while waiting too: the frame's may be among them.
         while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
             generator.on_joint_state(state);
         }
-        let Some(choice) = receive(&mut choices, WAIT) else { continue };
         let generated = match generator.generate(&choice) {
             Ok(generated) => generated,
             Err(err) => {

@@ -26,6 +26,8 @@ const DRAIN_LIMIT: Duration = Duration::from_secs(5);
 /// different routes (a frame over shared memory, a joint state through the zenoh router), and
 /// a node must get them in the recorded order.
 const HANDOFF: Duration = Duration::from_millis(5);
+/// How long lockstep waits for an input to come back through the zenoh router.
+const ECHO_LIMIT: Duration = Duration::from_secs(1);
 /// How long the graph's nodes may take to come up (models load before ports open).
 const READY_LIMIT: Duration = Duration::from_secs(60);
 
@@ -107,7 +109,11 @@ pub fn replay(
     if !steps.iter().any(|s| matches!(s, Step::Send { .. })) {
         return Err(ReplayError::NoInputs(inputs.iter().map(|t| t.topic.name.clone()).collect()));
     }
+    let echo_bus = Bus::new(format!("replay-echo-{}", std::process::id()), bus.config().clone());
     let mut run = Run::open(bus, inputs, outputs)?;
+    if matches!(pace, Pace::Lockstep { .. }) {
+        run.echo_from(&echo_bus, inputs)?;
+    }
     run.wait_ready(stop)?;
     let started = Instant::now();
     let first_nanos = recording.messages.iter().map(|m| m.log_time_nanos).min().unwrap_or(0);
@@ -131,6 +137,7 @@ pub fn replay(
                 }
                 run.publishers[input].publish_slice(&message.data)?;
                 run.outcome.sent += 1;
+                run.await_echo(input);
                 run.collect_until(Instant::now());
             }
             (Step::Expect { output, .. }, Pace::Lockstep { output_timeout }) => {
@@ -245,6 +252,11 @@ pub fn expected_outputs(
 struct Run<'b> {
     bus: &'b Bus,
     publishers: Vec<RawPublisher>,
+    /// In lockstep, a subscriber of each zenoh input in a session of its own: when an input
+    /// comes back through the router, the router has sent it on to the graph's nodes too.
+    echoes: Vec<Option<RawSubscriber>>,
+    sent_on: Vec<usize>,
+    echoed: Vec<usize>,
     subscribers: Vec<(RawSubscriber, &'static TypeInfo)>,
     received: Vec<usize>,
     expected: Vec<usize>,
@@ -261,12 +273,37 @@ impl<'b> Run<'b> {
             inputs.iter().map(|i| bus.raw_publisher(&i.topic, i.info.hash)).collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
             bus,
+            echoes: inputs.iter().map(|_| None).collect(),
+            sent_on: vec![0; inputs.len()],
+            echoed: vec![0; inputs.len()],
             publishers,
             received: vec![0; outputs.len()],
             expected: vec![0; outputs.len()],
             subscribers,
             outcome: ReplayOutcome::default(),
         })
+    }
+
+    fn echo_from(&mut self, echo_bus: &Bus, inputs: &[ReplayTopic]) -> Result<(), ReplayError> {
+        for (slot, input) in self.echoes.iter_mut().zip(inputs) {
+            if input.topic.backend == graspflow_transport::Backend::Zenoh {
+                *slot = Some(echo_bus.raw_subscriber(&input.topic, QueuePolicy::Queue(4096))?);
+            }
+        }
+        Ok(())
+    }
+
+    /// Until what was sent on `input` has come back through the router (zenoh inputs in
+    /// lockstep; iceoryx2 delivers into the subscribers' queues as it publishes).
+    fn await_echo(&mut self, input: usize) {
+        self.sent_on[input] += 1;
+        let Some(echo) = self.echoes[input].as_mut() else { return };
+        let deadline = Instant::now() + ECHO_LIMIT;
+        while self.echoed[input] < self.sent_on[input] && Instant::now() < deadline {
+            if let Ok(Some(_)) = echo.recv_timeout(Duration::from_millis(1)) {
+                self.echoed[input] += 1;
+            }
+        }
     }
 
     /// Until every input has a subscriber and every output a publisher.

@@ -36,10 +36,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let choices = ctx.output::<ArmChoice>("choice")?;
     let (mut chosen, mut skipped) = (0u64, 0u64);
     while !ctx.should_stop() {
+        let Some(detection) = receive(&mut detections, WAIT) else { continue };
+        // The states that came while waiting too: the frame's may be among them.
         while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
             selector.on_joint_state(&state);
         }
-        let Some(detection) = receive(&mut detections, WAIT) else { continue };
         match selector.on_detection(&detection) {
             Ok(choice) => {
                 chosen += 1;
