@@ -160,6 +160,8 @@ fn chosen_topics(graph: &Graph, topics: &[String]) -> Result<Vec<String>> {
 pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Option<f64>) -> Result<()> {
     let chosen = chosen_topics(graph, topics)?;
     let bus = client_bus(graph, "record");
+    let stop = graspflow_node::stop_on_signals()?;
+    wait_for_rendezvous(&bus, &stop);
     let mut subscribers = Vec::new();
     for name in &chosen {
         let config = topic_config(graph, name).with_context(|| format!("topic {name}"))?;
@@ -167,7 +169,6 @@ pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Optio
     }
     let mut writer =
         RecordingWriter::create(out, &metadata(graph), graspflow_recording::DEFAULT_FLUSH_EVERY)?;
-    let stop = graspflow_node::stop_on_signals()?;
     if let Some(secs) = duration_secs {
         let stop = Arc::clone(&stop);
         std::thread::spawn(move || {
@@ -331,7 +332,7 @@ pub fn replay(args: &ReplayArgs) -> Result<()> {
     report(args, &recording, &plan, &outcome, &summary.run_dir)
 }
 
-/// Until the launcher's zenoh rendezvous accepts this client (it starts in another thread).
+/// Until the launcher's zenoh rendezvous accepts this client (it may still be starting).
 fn wait_for_rendezvous(bus: &Bus, stop: &AtomicBool) {
     let deadline = std::time::Instant::now() + Duration::from_secs(20);
     while bus.list_topics(Duration::from_millis(100)).is_err()
