@@ -17,17 +17,11 @@ use graspflow_sim::body::Body;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::render::{Lighting, Renderer};
 use graspflow_trials::{percentile, plan_trials, PlacementMode};
+mod common;
+
+use common::arg;
 use std::process::Command;
 use std::time::Instant;
-
-fn arg(name: &str, default: usize) -> usize {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// Frames of random placements seen from head views that show the mark, with their head state.
 fn frames(pepper: &Pepper, count: usize) -> Result<Vec<(Image, JointState)>> {

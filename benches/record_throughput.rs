@@ -3,7 +3,10 @@
 //!
 //! `cargo bench --bench record_throughput [-- --frames N --secs S]`
 
+mod common;
+
 use anyhow::{Context, Result};
+use common::arg;
 use graspflow_recording::{Recording, RecordingWriter};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
@@ -20,15 +23,6 @@ use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-fn arg(name: &str, default: f64) -> f64 {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// Encoded 320x240 rgb8 frames as the simulated camera renders them (noise included: it is what
 /// limits compression).
