@@ -29,10 +29,12 @@ use std::time::{Duration, Instant};
 fn frames(count: usize) -> Result<Vec<Vec<u8>>> {
     let pepper = Pepper::load(&default_urdf())?;
     let renderer = Renderer::new(pepper, Intrinsics::default());
+    // The simulator's defaults (`noise_std` 2, as `pepper_sim` renders), each frame its own noise.
+    let lighting = Lighting { gain: 1.0, noise_std: 2.0 };
     (0..count)
         .map(|n| {
             let placement = Placement { x_m: 0.2 + 0.002 * n as f64, y_m: 0.0 };
-            let frame = renderer.render(0.0, 0.25, Some(placement), &Lighting::default(), n as u64);
+            let frame = renderer.render(0.0, 0.25, Some(placement), &lighting, n as u64);
             let mut image = Image::rgb8(Header::new(Time::now(), "camera"), frame.width, frame.height);
             image.data = frame.rgb;
             Ok(image.encode()?)
@@ -124,7 +126,7 @@ fn sustained(frames: &[Vec<u8>], rate_hz: f64, secs: f64, dir: &std::path::Path)
 }
 
 fn main() -> Result<()> {
-    let (count, secs) = (arg("--frames", 60.0) as usize, arg("--secs", 3.0));
+    let (count, secs) = (arg("--frames", 300), arg("--secs", 3.0));
     let dir = std::env::temp_dir().join(format!("graspflow-bench-record-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let frames = frames(count)?;
@@ -134,9 +136,9 @@ fn main() -> Result<()> {
         frames[0].len(),
         std::thread::available_parallelism().map_or(0, |n| n.get())
     );
-    writer(&frames, 5, &dir)?;
+    writer(&frames, 1, &dir)?;
     let mut best = 0.0;
-    for rate in [30.0, 60.0, 120.0, 240.0, 480.0, 960.0] {
+    for rate in [30.0, 60.0, 120.0, 240.0, 480.0, 960.0, 1920.0, 3840.0] {
         let (published, recorded) = sustained(&frames, rate, secs, &dir)?;
         println!("bus -> recorder at {rate:>4} fps for {secs} s: published {published}, recorded {recorded}, lost {}", published - recorded);
         if recorded < published {
