@@ -40,6 +40,7 @@ pub fn collect_from_sim(images: usize, seed: u64) -> Result<(Vec<Sample>, usize)
     let mut rng = Rng::new(seed ^ 0xc011_ec75);
     let positions = marked_positions();
     let (mut samples, mut missed) = (Vec::new(), 0);
+    let bar = progress_bar(images as u64, "rendering and detecting");
     for (position, (placement, views)) in
         positions.iter().zip(views_per_position(images, positions.len())).enumerate()
     {
@@ -50,6 +51,7 @@ pub fn collect_from_sim(images: usize, seed: u64) -> Result<(Vec<Sample>, usize)
             let view =
                 ImageView { width: frame.width as usize, height: frame.height as usize, rgb: &frame.rgb };
             let found = detector.detect(&view)?;
+            bar.inc(1);
             let image = samples.len() + missed;
             if !found.found {
                 missed += 1;
@@ -68,7 +70,18 @@ pub fn collect_from_sim(images: usize, seed: u64) -> Result<(Vec<Sample>, usize)
             });
         }
     }
+    bar.finish_and_clear();
     Ok((samples, missed))
+}
+
+/// A bar on standard error for a long step; it draws only on a terminal, so logs stay clean.
+fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    let style = indicatif::ProgressStyle::with_template(
+        "{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed}, eta {eta})",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+    .progress_chars("=> ");
+    indicatif::ProgressBar::new(len).with_style(style).with_prefix(what.to_string())
 }
 
 #[derive(Debug)]
@@ -134,11 +147,17 @@ fn train_arm(
         bail!("no training demonstrations for the {arm:?} arm");
     }
     eprintln!("training the {arm:?} arm on {} trajectories ({perturbation:?})", data.len());
+    let bar = progress_bar(config.iterations as u64, &format!("  {arm:?}"));
     let trained = train(&data, config, |iteration, loss| {
+        bar.set_position(iteration as u64);
+        bar.set_message(format!("loss {loss:.6}"));
         if iteration % 100 == 0 {
-            eprintln!("  {arm:?} iteration {iteration}/{}: loss {loss:.6}", config.iterations);
+            bar.suspend(|| {
+                eprintln!("  {arm:?} iteration {iteration}/{}: loss {loss:.6}", config.iterations)
+            });
         }
     })?;
+    bar.finish_and_clear();
     let report = &trained.report;
     eprintln!("  {arm:?} done in {:.1} s, {:.0} sequences/s", report.wall_secs, report.sequences_per_sec);
     let card = ModelCard {
