@@ -250,24 +250,23 @@ fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
     };
     graph.nodes.retain(|n| !replaced.contains(&n.id));
     let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
+    let payloads = max_payloads(&graph);
     for (name, topic) in &mut graph.topics {
         topic.subscribers.retain(|s| !replaced.contains(s));
         let fed = topic.publisher.as_ref().is_none_or(|p| replaced.contains(p));
         let wanted = args.topics.is_empty() || args.topics.contains(name);
         let info = graspflow_schemas::type_info(&topic.msg_type)
             .with_context(|| format!("topic {name}: unknown type {}", topic.msg_type))?;
-        let config = TopicConfig::new(name.clone(), topic.backend);
+        let mut config = TopicConfig::new(name.clone(), topic.backend);
+        if let Some(max) = payloads.get(name) {
+            config.max_payload_bytes = *max;
+        }
         let entry = ReplayTopic { topic: config, info };
         if fed && wanted && !topic.subscribers.is_empty() && recording.channel_of(name).is_some() {
             topic.publisher = None;
             inputs.push(entry);
         } else if !fed {
             outputs.push(entry);
-        }
-    }
-    for (input, config) in inputs.iter_mut().map(|i| (i.topic.name.clone(), &mut i.topic)) {
-        if let Some(max) = max_payloads(&graph).get(&input) {
-            config.max_payload_bytes = *max;
         }
     }
     if inputs.is_empty() {

@@ -155,12 +155,10 @@ fn check_inputs(recording: &Recording, inputs: &[ReplayTopic]) -> Result<(), Rep
         if let Some(channel) = recording.channel_of(&input.topic.name) {
             let info = check_schema(channel)?;
             if info.name != input.info.name {
-                return Err(SchemaError::Changed {
+                return Err(SchemaError::OtherType {
                     topic: input.topic.name.clone(),
-                    name: input.info.name.to_string(),
-                    line: 0,
                     recorded: info.name.to_string(),
-                    current: input.info.name.to_string(),
+                    declared: input.info.name.to_string(),
                 }
                 .into());
             }

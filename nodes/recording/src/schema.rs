@@ -15,6 +15,8 @@ pub enum SchemaError {
     UnknownType { topic: String, name: String },
     #[error("topic {topic}: recorded with schema encoding {encoding:?} and message encoding {message_encoding:?}; graspflow replays ros2msg/cdr")]
     Encoding { topic: String, encoding: String, message_encoding: String },
+    #[error("topic {topic}: recorded as {recorded}, but the pipeline declares it {declared}")]
+    OtherType { topic: String, recorded: String, declared: String },
     #[error("topic {topic}: the recorded definition of {name} differs from the current one (first difference at line {line}: recorded {recorded:?}, now {current:?})")]
     Changed { topic: String, name: String, line: usize, recorded: String, current: String },
 }
