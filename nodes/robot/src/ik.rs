@@ -4,7 +4,7 @@
 use crate::anticollision::elbow_roll_limits;
 use crate::pepper::{Arm, ArmAngles, Pepper, ARM_JOINTS};
 use crate::tool::ToolPoint;
-use nalgebra::{Matrix3, Point3, SMatrix, Vector3};
+use nalgebra::{Matrix3, Point3, SMatrix, SVector, Vector3};
 
 const ELBOW_YAW: usize = 2;
 const ELBOW_ROLL: usize = 3;
@@ -50,6 +50,63 @@ pub fn solve(
     let residual_mm = best.map_or(f64::INFINITY, |(_, r)| r * 1000.0);
     let [x, y, z] = [torso_from_target.x, torso_from_target.y, torso_from_target.z];
     Err(Unreachable { arm, tool, x, y, z, residual_mm })
+}
+
+/// Of all the ways `tool` of `arm` reaches `torso_from_target`, the one nearest to the
+/// `preferred` posture: each start descends with the posture error projected into the Jacobian's
+/// null space, so the answer varies smoothly with the target (a person keeps a similar posture
+/// across nearby grasps).
+pub fn solve_near(
+    pepper: &Pepper,
+    arm: Arm,
+    tool: ToolPoint,
+    torso_from_target: &Point3<f64>,
+    preferred: &ArmAngles,
+) -> Result<ArmAngles, Unreachable> {
+    let limits = pepper.limits(arm);
+    let starts = std::iter::once(*preferred).chain(spread_seeds(arm)).chain(covering_seeds(limits));
+    let reached = starts
+        .map(|start| descend_near(pepper, arm, tool, torso_from_target, start, preferred))
+        .filter(|(_, residual)| *residual < TOLERANCE_M)
+        .map(|(angles, _)| angles);
+    let nearest = reached.min_by(|a, b| posture_cost(a, preferred).total_cmp(&posture_cost(b, preferred)));
+    match nearest {
+        Some(angles) => Ok(angles),
+        None => solve(pepper, arm, tool, torso_from_target, preferred),
+    }
+}
+
+fn posture_cost(angles: &ArmAngles, preferred: &ArmAngles) -> f64 {
+    angles.iter().zip(preferred).map(|(a, p)| (a - p).powi(2)).sum()
+}
+
+/// Null-space gain: the fraction of the posture error corrected per step.
+const POSTURE_GAIN: f64 = 0.05;
+
+fn descend_near(
+    pepper: &Pepper,
+    arm: Arm,
+    tool: ToolPoint,
+    target: &Point3<f64>,
+    start: ArmAngles,
+    preferred: &ArmAngles,
+) -> (ArmAngles, f64) {
+    let limits = pepper.limits(arm);
+    let mut angles = clamp(arm, &limits, start);
+    for _ in 0..MAX_ITERATIONS {
+        let error = target - pepper.torso_from_hand(arm, &angles, tool);
+        let jacobian = jacobian(pepper, arm, tool, &angles);
+        let damped = jacobian * jacobian.transpose() + Matrix3::identity() * DAMPING * DAMPING;
+        let Some(inverse) = damped.try_inverse() else { break };
+        let pseudo_inverse = jacobian.transpose() * inverse;
+        let null_space = SMatrix::<f64, ARM_JOINTS, ARM_JOINTS>::identity() - pseudo_inverse * jacobian;
+        let towards: SVector<f64, ARM_JOINTS> = SVector::from_fn(|i, _| preferred[i] - angles[i]);
+        let step = pseudo_inverse * error + null_space * towards * POSTURE_GAIN;
+        let next: ArmAngles = std::array::from_fn(|i| angles[i] + step[i]);
+        angles = clamp(arm, &limits, next);
+    }
+    let residual = (target - pepper.torso_from_hand(arm, &angles, tool)).norm();
+    (angles, residual)
 }
 
 /// Postures spread over the workspace in front of the robot.

@@ -117,3 +117,30 @@ fn an_unreachable_target_is_an_error_with_the_distance() {
     assert!(err.residual_mm > 1000.0, "{err}");
     assert!(err.to_string().contains("naoqi_hand"), "{err}");
 }
+
+/// Targets 1 cm apart over the table band the demonstrations use (the left arm's side), table
+/// height at the cube centre.
+fn table_band() -> impl Iterator<Item = (usize, usize, Point3<f64>)> {
+    (0..6).flat_map(|i| {
+        (0..26).map(move |j| (i, j, Point3::new(0.225 + 0.01 * i as f64, 0.025 + 0.01 * j as f64, 0.0275)))
+    })
+}
+
+#[test]
+fn ik_near_a_posture_reaches_and_varies_smoothly_over_the_table() {
+    let pepper = pepper();
+    let preferred = [0.8, 0.3, -0.3, -1.2, 0.0];
+    let mut previous: Option<(usize, ArmAngles)> = None;
+    for (row, _, target) in table_band() {
+        let angles = ik::solve_near(&pepper, Arm::Left, ToolPoint::NaoqiHand, &target, &preferred)
+            .unwrap_or_else(|e| panic!("{target}: {e}"));
+        let reached = pepper.torso_from_hand(Arm::Left, &angles, ToolPoint::NaoqiHand);
+        assert!(close(&reached, &target, ik::TOLERANCE_M), "{target}: reached {reached}");
+        assert!(within_limits(&pepper, Arm::Left, &angles), "{angles:?}");
+        if let Some((previous_row, before)) = previous.filter(|(r, _)| *r == row) {
+            let jump = angles.iter().zip(before).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(jump < 0.1, "row {previous_row}: {jump} rad between neighbours at {target}");
+        }
+        previous = Some((row, angles));
+    }
+}
