@@ -3,7 +3,7 @@
 mod child;
 mod doctor;
 mod examples;
-mod learn_cmds;
+mod learn;
 mod pipeline_cmds;
 mod programs;
 mod record_cmds;
@@ -313,14 +313,22 @@ enum Command {
         /// SVM RBF gamma.
         #[arg(long, default_value_t = 0.1)]
         svm_gamma: f64,
-        /// Skip the models trained on the un-augmented data (for the comparison in `eval`).
+        /// Skip the comparison networks of `eval` (un-augmented data, sequence-to-sequence,
+        /// held-out positions).
         #[arg(long)]
         no_baselines: bool,
+        /// Keep the SVM and the main networks of `--out` and train only the comparison networks it
+        /// lacks, on the demonstrations its dataset.json holds.
+        #[arg(long, conflicts_with = "no_baselines")]
+        add_comparisons: bool,
     },
     /// Evaluate a trained model on its held-out images by forward kinematics.
     Eval {
         #[arg(long, default_value = "models/pepper-sim")]
         model: PathBuf,
+        /// Also write the paper's figures (PNG) and report.md into this folder.
+        #[arg(long)]
+        report: Option<PathBuf>,
         /// Also print metrics.json as the last line of standard output.
         #[arg(long)]
         json: bool,
@@ -445,21 +453,25 @@ fn run(command: Command) -> Result<ExitCode> {
             svm_c,
             svm_gamma,
             no_baselines,
+            add_comparisons,
         } => {
-            let config = graspflow_learn::train::TrainConfig { iterations, batch, learning_rate, seed };
-            let svm = graspflow_learn::svm::SvmConfig { c: svm_c, gamma: svm_gamma };
-            let args = learn_cmds::TrainArgs {
-                out,
-                images,
+            let config = graspflow_learn::train::TrainConfig {
+                iterations,
+                batch,
+                learning_rate,
                 seed,
-                test_fraction,
-                config,
-                svm,
-                baselines: !no_baselines,
+                ..Default::default()
             };
-            learn_cmds::train_cmd(&args)?
+            let svm = graspflow_learn::svm::SvmConfig { c: svm_c, gamma: svm_gamma };
+            let args =
+                learn::TrainArgs { out, images, seed, test_fraction, config, svm, baselines: !no_baselines };
+            if add_comparisons {
+                learn::add_comparisons_cmd(&args)?
+            } else {
+                learn::train_cmd(&args)?
+            }
         }
-        Command::Eval { model, json } => learn_cmds::eval_cmd(&model, json)?,
+        Command::Eval { model, report, json } => learn::eval_cmd(&model, report.as_deref(), json)?,
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {

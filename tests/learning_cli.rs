@@ -19,25 +19,56 @@ fn train_then_eval_writes_a_model_and_prints_metrics() {
     {
         assert!(dir.join(file).is_file(), "{file} missing");
     }
-    assert!(dir.join("original/gru_right.json").is_file(), "the un-augmented baseline is trained too");
+    for comparison in ["original", "seq2seq", "heldout_positions"] {
+        assert!(dir.join(comparison).join("gru_right.json").is_file(), "{comparison} is trained too");
+    }
+    let report = dir.join("report");
     let eval = Command::new(GRASPFLOW)
         .args(["eval", "--json", "--model"])
         .arg(&dir)
+        .arg("--report")
+        .arg(&report)
         .output()
         .expect("graspflow eval");
     assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
     let stdout = String::from_utf8_lossy(&eval.stdout);
     let metrics: serde_json::Value =
         serde_json::from_str(stdout.lines().last().expect("a last line")).expect("JSON");
-    for key in ["left", "right", "perturbation", "original_data"] {
+    for key in ["left", "right", "perturbation", "original_data", "heldout_positions", "sequence_to_sequence"]
+    {
         assert!(metrics[key]["mean_error_mm"].as_f64().is_some_and(f64::is_finite), "{key} in {metrics}");
     }
     assert_eq!(metrics["perturbation"]["count"], 1000);
     assert_eq!(metrics["tool_point"], "naoqi_hand");
     assert!(metrics["svm"]["test_accuracy"].as_f64().expect("accuracy") >= 0.9, "{metrics}");
+    assert_eq!(metrics["heldout_positions"]["positions"].as_array().map(Vec::len), Some(4), "{metrics}");
+    assert_figures(&report);
 
     let missing =
         Command::new(GRASPFLOW).args(["eval", "--model", "/nonexistent/model"]).output().expect("eval");
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/model/dataset.json"));
+}
+
+/// Every figure is a PNG of its stated size that is not blank, and the report links each.
+fn assert_figures(report: &std::path::Path) {
+    let markdown = std::fs::read_to_string(report.join("report.md")).expect("report.md");
+    for figure in [
+        "fig3_loss_curves.png",
+        "fig6_errors.png",
+        "fig7_trajectories.png",
+        "fig9_svm_regions.png",
+        "fig10_augmented_vs_original.png",
+        "fig11_perturbation.png",
+    ] {
+        assert!(markdown.contains(&format!("({figure})")), "report.md links {figure}");
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(report.join(figure)).expect(figure),
+        ));
+        let mut reader = decoder.read_info().expect("a PNG");
+        let mut pixels = vec![0; reader.output_buffer_size().expect("size")];
+        reader.next_frame(&mut pixels).expect("pixels");
+        let drawn = pixels.iter().filter(|value| **value < 200).count();
+        assert!(drawn > pixels.len() / 100, "{figure}: only {drawn} dark values");
+    }
 }

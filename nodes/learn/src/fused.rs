@@ -68,16 +68,29 @@ impl FusedGru {
         })
     }
 
-    /// The 20 generated points (normalised) for one normalised input.
+    /// The 20 generated points (normalised) for one normalised input, given at every step
+    /// (one-to-many).
     pub fn forward(&self, input: &[f32; INPUTS]) -> [[f32; JOINTS]; GENERATED] {
-        let (mut h1, mut h2) = ([0.0f32; HIDDEN], [0.0f32; HIDDEN]);
+        self.run(input, |_| *input)
+    }
+
+    /// The 20 points (normalised) from `first`, step t + 1's input made by `next` from step t's
+    /// output (sequence-to-sequence at inference: the network is fed its own points).
+    pub fn run(
+        &self,
+        first: &[f32; INPUTS],
+        mut next: impl FnMut(&[f32; JOINTS]) -> [f32; INPUTS],
+    ) -> [[f32; JOINTS]; GENERATED] {
+        let (mut h1, mut h2, mut input) = ([0.0f32; HIDDEN], [0.0f32; HIDDEN], *first);
         std::array::from_fn(|_| {
-            h1 = step(&self.layer1, input, &h1);
+            h1 = step(&self.layer1, &input, &h1);
             h2 = step(&self.layer2, &h1, &h2);
-            std::array::from_fn(|j| {
+            let output: [f32; JOINTS] = std::array::from_fn(|j| {
                 let row = &self.head_w[j * HIDDEN..(j + 1) * HIDDEN];
                 self.head_b[j] + dot(row, &h2)
-            })
+            });
+            input = next(&output);
+            output
         })
     }
 }

@@ -1,6 +1,8 @@
 //! The trajectory generator: two GRU layers of 40 units and a linear layer of 6 outputs without
-//! activation, run one-to-many: the first point's input {Cx, Cy, Hp, Hy, J0} is given at each of the
-//! 20 steps and each step's output is the next point (normalised). Built on candle.
+//! activation (candle). Run one-to-many (the paper's choice): the first point's input {Cx, Cy, Hp,
+//! Hy, J0} is given at each of the 20 steps and each step's output is the next point
+//! (normalised). Or sequence-to-sequence (the paper's Fig. 3 alternative): step t's input holds
+//! point t, and its output is point t + 1.
 
 use crate::augment::SplitMix;
 use crate::dataset::{GENERATED, INPUTS};
@@ -11,6 +13,15 @@ use candle_nn::ops::sigmoid;
 use candle_nn::{linear, Linear, Module, VarBuilder, VarMap};
 
 pub const HIDDEN: usize = 40;
+
+/// How the network is fed, the paper's Fig. 3.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    #[default]
+    OneToMany,
+    SequenceToSequence,
+}
 
 /// One GRU layer with PyTorch's (and candle's `rnn::GRU`) variable names and gate order (reset,
 /// update, new). Unlike `rnn::GRU::step`, the input projection of a whole sequence is one matrix
@@ -90,32 +101,50 @@ impl GruNet {
         })
     }
 
-    /// `input` (batch, 10) -> (batch, 20, 6).
+    /// One-to-many: `input` (batch, 10), the first point's, given at each of the 20 steps ->
+    /// (batch, 20, 6). Layer 1's projection is made once.
     pub fn forward(&self, input: &Tensor) -> candle_core::Result<Tensor> {
-        let batch = input.dim(0)?;
-        // One-to-many: the same input at every step, so layer 1's projection is made once.
         let x1 = self.layer1.project(input)?;
-        let gates1 = self.layer1.gates()?;
-        let mut h1 = Tensor::zeros((batch, HIDDEN), DType::F32, input.device())?;
-        let mut states1 = Vec::with_capacity(GENERATED);
-        for _ in 0..GENERATED {
-            h1 = GruLayer::step(&x1, &h1, &gates1)?;
-            states1.push(h1.clone());
-        }
-        // Layer 2's inputs are all known now: one projection for the whole sequence.
-        let all1 = Tensor::stack(&states1, 1)?.reshape((batch * GENERATED, HIDDEN))?;
-        let x2 = self.layer2.project(&all1)?;
-        let x2 = per_gate(|g| x2[g].reshape((batch, GENERATED, HIDDEN)))?;
-        let gates2 = self.layer2.gates()?;
-        let mut h2 = Tensor::zeros((batch, HIDDEN), DType::F32, input.device())?;
-        let mut states2 = Vec::with_capacity(GENERATED);
-        for t in 0..GENERATED {
-            let x = per_gate(|g| x2[g].narrow(1, t, 1)?.squeeze(1))?;
-            h2 = GruLayer::step(&x, &h2, &gates2)?;
-            states2.push(h2.clone());
-        }
+        let states1 = run(&self.layer1, input.dim(0)?, |_| Ok(x1.clone()))?;
+        self.rest(&states1)
+    }
+
+    /// Sequence-to-sequence: `inputs` (batch, 20, 10), step t's input holding point t, ->
+    /// (batch, 20, 6), step t's output point t + 1.
+    pub fn forward_sequence(&self, inputs: &Tensor) -> candle_core::Result<Tensor> {
+        let states1 = self.layer_over(&self.layer1, inputs)?;
+        self.rest(&states1)
+    }
+
+    /// Layer 2 and the head over layer 1's states.
+    fn rest(&self, states1: &[Tensor]) -> candle_core::Result<Tensor> {
+        let states2 = self.layer_over(&self.layer2, &Tensor::stack(states1, 1)?)?;
         self.head.forward(&Tensor::stack(&states2, 1)?)
     }
+
+    /// A layer over a whole known sequence (batch, 20, inputs): one projection for all steps.
+    fn layer_over(&self, layer: &GruLayer, sequence: &Tensor) -> candle_core::Result<Vec<Tensor>> {
+        let (batch, steps, width) = sequence.dims3()?;
+        let x = layer.project(&sequence.reshape((batch * steps, width))?)?;
+        let x = per_gate(|g| x[g].reshape((batch, steps, HIDDEN)))?;
+        run(layer, batch, |t| per_gate(|g| x[g].narrow(1, t, 1)?.squeeze(1)))
+    }
+}
+
+/// The states of `layer` over the 20 steps, from zero, step t's projected input from `input`.
+fn run(
+    layer: &GruLayer,
+    batch: usize,
+    input: impl Fn(usize) -> candle_core::Result<[Tensor; 3]>,
+) -> candle_core::Result<Vec<Tensor>> {
+    let gates = layer.gates()?;
+    let mut h = Tensor::zeros((batch, HIDDEN), DType::F32, layer.w_hh.device())?;
+    let mut states = Vec::with_capacity(GENERATED);
+    for t in 0..GENERATED {
+        h = GruLayer::step(&input(t)?, &h, &gates)?;
+        states.push(h.clone());
+    }
+    Ok(states)
 }
 
 /// Re-draws every variable from `seed` in PyTorch's default range for these layers, uniform

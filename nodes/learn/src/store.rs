@@ -4,7 +4,7 @@
 use crate::augment::Perturbation;
 use crate::dataset::{GENERATED, INPUTS};
 use crate::fused::{FusedGru, WeightsError};
-use crate::model::HIDDEN;
+use crate::model::{Mode, HIDDEN};
 use crate::normalise::MinMax;
 use crate::train::{Trained, TrainingReport};
 use crate::trajectory::{Point, JOINTS, POINTS};
@@ -19,13 +19,19 @@ pub struct Architecture {
     pub hidden: usize,
     pub outputs: usize,
     pub generated_points: usize,
-    /// `one_to_many`: the first point's input at every step.
-    pub mode: String,
+    /// `one_to_many` (the first point's input at every step) or `sequence_to_sequence`.
+    pub mode: Mode,
+}
+
+impl Architecture {
+    pub fn with_mode(mode: Mode) -> Self {
+        Self { mode, ..Self::default() }
+    }
 }
 
 impl Default for Architecture {
     fn default() -> Self {
-        let mode = "one_to_many".into();
+        let mode = Mode::OneToMany;
         Self {
             inputs: INPUTS,
             gru_layers: 2,
@@ -111,9 +117,10 @@ impl TrajectoryModel {
         let card_file = card_path(dir, arm);
         let text = std::fs::read_to_string(&card_file).map_err(|e| io(&card_file)(e.to_string()))?;
         let card: ModelCard = serde_json::from_str(&text).map_err(|e| io(&card_file)(e.to_string()))?;
-        if card.architecture != Architecture::default() {
+        let expected = Architecture::with_mode(card.architecture.mode);
+        if card.architecture != expected {
             let found = format!("{:?}", card.architecture);
-            let expected = format!("{:?}", Architecture::default());
+            let expected = format!("{expected:?}");
             return Err(StoreError::Architecture { path: card_file, found, expected });
         }
         let weights = weights_path(dir, arm);
@@ -138,15 +145,18 @@ impl TrajectoryModel {
     /// past it.
     pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
         let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
-        let raw: Vec<f64> = features.iter().chain(start.iter()).copied().collect();
-        let input: [f32; INPUTS] = std::array::from_fn(|i| input_norm.apply(i, raw[i]) as f32);
-        let generated = self.fused.forward(&input);
-        std::array::from_fn(|k| {
-            if k == 0 {
-                *start
-            } else {
-                std::array::from_fn(|j| output_norm.invert_within(j, f64::from(generated[k - 1][j])))
-            }
-        })
+        let normalised = |point: &Point| -> [f32; INPUTS] {
+            let raw: Vec<f64> = features.iter().chain(point.iter()).copied().collect();
+            std::array::from_fn(|i| input_norm.apply(i, raw[i]) as f32)
+        };
+        let denormalised = |output: &[f32; JOINTS]| -> Point {
+            std::array::from_fn(|j| output_norm.invert_within(j, f64::from(output[j])))
+        };
+        let first = normalised(start);
+        let generated = match self.card.architecture.mode {
+            Mode::OneToMany => self.fused.forward(&first),
+            Mode::SequenceToSequence => self.fused.run(&first, |output| normalised(&denormalised(output))),
+        };
+        std::array::from_fn(|k| if k == 0 { *start } else { denormalised(&generated[k - 1]) })
     }
 }

@@ -1,10 +1,10 @@
 //! Training the trajectory generator: Adam (candle's AdamW without weight decay) at 0.001 on the
 //! mean squared error of normalised points, `iterations` mini-batch steps of `batch` trajectories
-//! drawn at random (seeded) from the training set.
+//! drawn at random (seeded) from the training set, in either of the paper's modes.
 
 use crate::augment::SplitMix;
 use crate::dataset::{Trajectories, GENERATED, INPUTS};
-use crate::model::{seed_variables, GruNet};
+use crate::model::{seed_variables, GruNet, Mode};
 use crate::normalise::MinMax;
 use crate::trajectory::JOINTS;
 use candle_core::{Device, Tensor};
@@ -19,11 +19,13 @@ pub struct TrainConfig {
     pub batch: usize,
     pub learning_rate: f64,
     pub seed: u64,
+    #[serde(default)]
+    pub mode: Mode,
 }
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        Self { iterations: 2000, batch: 256, learning_rate: 0.001, seed: 0 }
+        Self { iterations: 2000, batch: 256, learning_rate: 0.001, seed: 0, mode: Mode::OneToMany }
     }
 }
 
@@ -55,25 +57,53 @@ impl std::fmt::Debug for Trained {
     }
 }
 
-/// The normalisation statistics of a training set: per input column, and per joint over all points.
-pub fn fit_norms(data: &Trajectories) -> (MinMax, MinMax) {
-    let inputs = MinMax::fit(data.inputs.iter().map(|row| row.as_slice()));
+/// The network's input at each step: the first point's input at all 20 (one-to-many), or the
+/// features with point t at step t (sequence-to-sequence, teacher forcing).
+pub fn step_inputs(data: &Trajectories, index: usize, mode: Mode) -> [[f64; INPUTS]; GENERATED] {
+    let first = data.inputs[index];
+    std::array::from_fn(|t| match (mode, t) {
+        (Mode::OneToMany, _) | (Mode::SequenceToSequence, 0) => first,
+        (Mode::SequenceToSequence, t) => {
+            let mut input = first;
+            input[4..].copy_from_slice(&data.targets[index][t - 1]);
+            input
+        }
+    })
+}
+
+/// The normalisation statistics of a training set: per input column over every step's input, and
+/// per joint over all points.
+pub fn fit_norms(data: &Trajectories, mode: Mode) -> (MinMax, MinMax) {
+    let rows: Vec<[f64; INPUTS]> = match mode {
+        Mode::OneToMany => data.inputs.clone(),
+        Mode::SequenceToSequence => (0..data.len()).flat_map(|i| step_inputs(data, i, mode)).collect(),
+    };
+    let inputs = MinMax::fit(rows.iter().map(|row| row.as_slice()));
     let outputs = MinMax::fit(data.targets.iter().flat_map(|points| points.iter().map(|p| p.as_slice())));
     (inputs, outputs)
 }
 
-/// Normalised inputs (n, 10) and targets (n, 20, 6) as f32 tensors.
+/// Normalised inputs, (n, 10) one-to-many or (n, 20, 10) sequence-to-sequence, and targets
+/// (n, 20, 6), as f32 tensors.
 pub fn tensors(
     data: &Trajectories,
+    mode: Mode,
     input_norm: &MinMax,
     output_norm: &MinMax,
 ) -> candle_core::Result<(Tensor, Tensor)> {
     let n = data.len();
-    let inputs: Vec<f32> = data
-        .inputs
-        .iter()
-        .flat_map(|row| (0..INPUTS).map(move |i| input_norm.apply(i, row[i]) as f32))
-        .collect();
+    let normalised =
+        |row: &[f64; INPUTS]| (0..INPUTS).map(|i| input_norm.apply(i, row[i]) as f32).collect::<Vec<_>>();
+    let device = Device::Cpu;
+    let inputs = match mode {
+        Mode::OneToMany => {
+            Tensor::from_vec(data.inputs.iter().flat_map(normalised).collect(), (n, INPUTS), &device)?
+        }
+        Mode::SequenceToSequence => {
+            let rows = (0..n).flat_map(|i| step_inputs(data, i, mode)).flat_map(|row| normalised(&row));
+            Tensor::from_vec(rows.collect(), (n, GENERATED, INPUTS), &device)?
+        }
+    };
     let targets: Vec<f32> = data
         .targets
         .iter()
@@ -81,11 +111,7 @@ pub fn tensors(
             points.iter().flat_map(|p| (0..JOINTS).map(move |j| output_norm.apply(j, p[j]) as f32))
         })
         .collect();
-    let device = Device::Cpu;
-    Ok((
-        Tensor::from_vec(inputs, (n, INPUTS), &device)?,
-        Tensor::from_vec(targets, (n, GENERATED, JOINTS), &device)?,
-    ))
+    Ok((inputs, Tensor::from_vec(targets, (n, GENERATED, JOINTS), &device)?))
 }
 
 /// Trains a fresh network on `data`; `progress` hears (iteration, loss) every `LOSS_EVERY` steps.
@@ -95,8 +121,8 @@ pub fn train(
     mut progress: impl FnMut(usize, f32),
 ) -> candle_core::Result<Trained> {
     let start = Instant::now();
-    let (input_norm, output_norm) = fit_norms(data);
-    let (inputs, targets) = tensors(data, &input_norm, &output_norm)?;
+    let (input_norm, output_norm) = fit_norms(data, config.mode);
+    let (inputs, targets) = tensors(data, config.mode, &input_norm, &output_norm)?;
     let vars = VarMap::new();
     let net = GruNet::new(&vars, &Device::Cpu)?;
     seed_variables(&vars, config.seed)?;
@@ -107,7 +133,11 @@ pub fn train(
     for iteration in 1..=config.iterations {
         let picks: Vec<u32> = (0..config.batch).map(|_| rng.below(data.len()) as u32).collect();
         let picks = Tensor::from_vec(picks, config.batch, &Device::Cpu)?;
-        let predicted = net.forward(&inputs.index_select(&picks, 0)?)?;
+        let batch = inputs.index_select(&picks, 0)?;
+        let predicted = match config.mode {
+            Mode::OneToMany => net.forward(&batch)?,
+            Mode::SequenceToSequence => net.forward_sequence(&batch)?,
+        };
         let loss = candle_nn::loss::mse(&predicted, &targets.index_select(&picks, 0)?)?;
         optimiser.backward_step(&loss)?;
         if iteration % LOSS_EVERY == 0 || iteration == config.iterations {

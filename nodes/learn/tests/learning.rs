@@ -3,6 +3,8 @@
 
 use graspflow_learn::augment::{initial_states, Perturbation};
 use graspflow_learn::dataset::{split_by_image, split_by_position, Sample, Trajectories};
+use graspflow_learn::fused::FusedGru;
+use graspflow_learn::model::Mode;
 use graspflow_learn::normalise::MinMax;
 use graspflow_learn::store::{self, ModelCard, TrajectoryModel};
 use graspflow_learn::svm::{ArmSelector, SvmConfig};
@@ -97,7 +99,8 @@ fn splits_hold_out_images_or_whole_positions() {
 fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same() {
     let samples: Vec<Sample> = (0..12).map(|i| sample(i, i, Arm::Left, 100.0 + 5.0 * i as f64)).collect();
     let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
-    let config = TrainConfig { iterations: 150, batch: 64, learning_rate: 0.001, seed: 5 };
+    let config =
+        TrainConfig { iterations: 150, batch: 64, learning_rate: 0.001, seed: 5, ..Default::default() };
     let trained = train(&data, &config, |_, _| {}).expect("train");
     let losses = &trained.report.losses;
     let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
@@ -119,7 +122,8 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
 
     // The fused pass against candle's, on the same normalised input.
     let (inputs, _) =
-        graspflow_learn::train::tensors(&data, &trained.input_norm, &trained.output_norm).expect("tensors");
+        graspflow_learn::train::tensors(&data, Mode::OneToMany, &trained.input_norm, &trained.output_norm)
+            .expect("tensors");
     let candle_out = trained.net.forward(&inputs.narrow(0, 0, 1).expect("row")).expect("forward");
     let candle_points: Vec<Vec<f32>> = candle_out.squeeze(0).expect("squeeze").to_vec2().expect("values");
     let generated = loaded.generate(&samples[0].features(), &samples[0].initial);
@@ -150,4 +154,53 @@ fn the_svm_separates_the_arms_and_takes_c_and_gamma() {
     let back: ArmSelector = serde_json::from_str(&json).expect("deserialise");
     assert_eq!(back.choose(&[250.0, 100.0, 0.2, -0.3]), Arm::Right);
     assert!(ArmSelector::train(&[], &[], SvmConfig::default()).is_err());
+}
+
+#[test]
+fn sequence_to_sequence_trains_and_its_fused_pass_matches_candle_under_teacher_forcing() {
+    let samples: Vec<Sample> = (0..12).map(|i| sample(i, i, Arm::Left, 100.0 + 5.0 * i as f64)).collect();
+    let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
+    let mode = Mode::SequenceToSequence;
+    let config = TrainConfig { iterations: 150, batch: 64, seed: 5, mode, ..Default::default() };
+    let trained = train(&data, &config, |_, _| {}).expect("train");
+    let losses = &trained.report.losses;
+    let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
+    assert!(last < first * 0.5, "loss {first} -> {last}");
+
+    let (inputs, _) = graspflow_learn::train::tensors(&data, mode, &trained.input_norm, &trained.output_norm)
+        .expect("tensors");
+    let row = inputs.narrow(0, 0, 1).expect("row");
+    let candle_points: Vec<Vec<f32>> = trained
+        .net
+        .forward_sequence(&row)
+        .expect("forward")
+        .squeeze(0)
+        .expect("squeeze")
+        .to_vec2()
+        .expect("values");
+    let steps: Vec<Vec<f32>> = row.squeeze(0).expect("squeeze").to_vec2().expect("values");
+    let tensors = trained
+        .vars
+        .data()
+        .lock()
+        .expect("vars")
+        .iter()
+        .map(|(n, v)| (n.clone(), v.as_tensor().clone()))
+        .collect();
+    let fused = FusedGru::from_tensors(&tensors).expect("weights");
+    let first: [f32; 10] = std::array::from_fn(|i| steps[0][i]);
+    let mut t = 0;
+    let generated = fused.run(&first, |_| {
+        t += 1;
+        std::array::from_fn(|i| steps[t.min(steps.len() - 1)][i])
+    });
+    for (k, row) in candle_points.iter().enumerate() {
+        for (j, value) in row.iter().enumerate() {
+            assert!(
+                (generated[k][j] - value).abs() < 1e-5,
+                "point {k} joint {j}: {} vs {value}",
+                generated[k][j]
+            );
+        }
+    }
 }

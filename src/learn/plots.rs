@@ -1,0 +1,179 @@
+//! Figures as PNG files, drawn with plotters into an RGB buffer and encoded with png. Labels use
+//! the DejaVu Sans font compiled into the binary (its licence is beside it), so a machine needs
+//! no font installed.
+
+use anyhow::{Context as _, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+static FONT: Once = Once::new();
+const FONT_FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("fonts/DejaVuSans.ttf");
+        // The bytes are a valid TrueType font compiled in, so this cannot fail at run time.
+        let _ = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, bytes);
+    });
+}
+
+/// Text of `size` pixels in the compiled-in font.
+pub fn text(size: u32) -> TextStyle<'static> {
+    (FONT_FAMILY, size).into_font().into()
+}
+
+/// Draws a `width` x `height` figure with `draw` and writes it to `path` as PNG.
+pub fn save_png(
+    path: &Path,
+    (width, height): (u32, u32),
+    draw: impl FnOnce(&Area) -> Result<()>,
+) -> Result<()> {
+    register_font();
+    let mut rgb = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+    }
+    write_png(path, width, height, &rgb).with_context(|| format!("writing {}", path.display()))
+}
+
+fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut encoder = png::Encoder::new(file, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.write_header()?.write_image_data(rgb)?;
+    Ok(())
+}
+
+/// One histogram's data: a name for the legend, the values and a colour.
+#[derive(Debug)]
+pub struct Series<'a> {
+    pub name: String,
+    pub values: &'a [f64],
+    pub color: RGBColor,
+}
+
+/// Counts of `values` in `bins` equal bins over [0, `upper`); values at or beyond land in the last.
+pub fn bin_counts(values: &[f64], upper: f64, bins: usize) -> Vec<usize> {
+    let mut counts = vec![0; bins];
+    for value in values {
+        let bin = ((value / upper) * bins as f64).floor().max(0.0) as usize;
+        counts[bin.min(bins - 1)] += 1;
+    }
+    counts
+}
+
+/// Overlaid histograms of errors (mm) with a legend giving each series' mean and maximum.
+pub fn histogram(area: &Area, title: &str, series: &[Series]) -> Result<()> {
+    let upper = series.iter().flat_map(|s| s.values.iter().copied()).fold(1.0, f64::max) * 1.05;
+    const BINS: usize = 40;
+    let counts: Vec<Vec<usize>> = series.iter().map(|s| bin_counts(s.values, upper, BINS)).collect();
+    let tallest = counts.iter().flatten().copied().max().unwrap_or(1).max(1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, text(22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..upper, 0..(tallest + tallest / 10 + 1))?;
+    chart
+        .configure_mesh()
+        .x_desc("final hand-position error (mm)")
+        .y_desc("count")
+        .label_style(text(14))
+        .draw()?;
+    let width = upper / BINS as f64;
+    for (s, counts) in series.iter().zip(&counts) {
+        let bars = counts.iter().enumerate().map(|(i, count)| {
+            let x = i as f64 * width;
+            Rectangle::new([(x, 0), (x + width, *count)], s.color.mix(0.45).filled())
+        });
+        let mean = s.values.iter().sum::<f64>() / s.values.len().max(1) as f64;
+        let max = s.values.iter().copied().fold(0.0, f64::max);
+        let label = format!("{}: n {}, mean {mean:.2} mm, max {max:.2} mm", s.name, s.values.len());
+        let color = s.color;
+        chart
+            .draw_series(bars)?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(text(14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// One line's data: a name for the legend, its (x, y) points and a colour.
+#[derive(Debug)]
+pub struct Line {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+}
+
+/// Lines of (x, y) with a legend, `y` on a log scale.
+pub fn lines(area: &Area, title: &str, (x_desc, y_desc): (&str, &str), series: &[Line]) -> Result<()> {
+    let points = series.iter().flat_map(|line| line.points.iter());
+    let (x_max, y_min, y_max) = points
+        .fold((1.0_f64, f64::MAX, f64::MIN_POSITIVE), |(x, lo, hi), (px, py)| {
+            (x.max(*px), lo.min(*py), hi.max(*py))
+        });
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, text(22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..x_max, (y_min.max(1e-12)..y_max * 1.5).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .light_line_style(WHITE)
+        .label_style(text(14))
+        .draw()?;
+    for line in series {
+        let color = line.color;
+        chart
+            .draw_series(LineSeries::new(line.points.iter().copied(), color.stroke_width(2)))?
+            .label(line.name.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(text(14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// A palette that tells several lines apart.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::bin_counts;
+
+    #[test]
+    fn bins_count_every_value_once_and_clamp_the_top() {
+        assert_eq!(bin_counts(&[0.0, 0.5, 0.99, 1.0, 5.0], 1.0, 2), vec![1, 4]);
+    }
+}

@@ -1,0 +1,192 @@
+//! `graspflow train`: collect, split, train the arm selector and both arms' generators, and the
+//! comparison networks of the paper's evaluation.
+
+use super::collect::collect_from_sim;
+use super::{
+    progress_bar, read_json, write_json, DatasetFile, PositionSplit, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR,
+};
+use anyhow::{bail, Context as _, Result};
+use graspflow_learn::augment::{Perturbation, SplitMix};
+use graspflow_learn::dataset::{split_by_image, split_by_position, Sample, Split, Trajectories};
+use graspflow_learn::model::Mode;
+use graspflow_learn::store::{self, Architecture, ModelCard};
+use graspflow_learn::svm::{ArmSelector, SvmConfig};
+use graspflow_learn::train::{train, TrainConfig};
+use graspflow_robot::Arm;
+use graspflow_sim::scene::marked_positions;
+use std::path::Path;
+
+#[derive(Debug)]
+pub struct TrainArgs {
+    pub out: std::path::PathBuf,
+    pub images: usize,
+    pub seed: u64,
+    pub test_fraction: f64,
+    pub config: TrainConfig,
+    pub svm: SvmConfig,
+    /// Also the comparison networks (`original/`, `seq2seq/`, `heldout_positions/`).
+    pub baselines: bool,
+}
+
+/// Table positions the `heldout_positions/` networks never see: two per side, drawn (seeded) from
+/// the columns that have a demonstrated neighbour on both sides, so the test is interpolation
+/// between demonstrated places, as a random placement on the table is.
+const HELDOUT_PER_SIDE: usize = 2;
+
+pub fn train_cmd(args: &TrainArgs) -> Result<()> {
+    eprintln!("collecting {} demonstration images from the simulator (seed {})", args.images, args.seed);
+    let (samples, missed) = collect_from_sim(args.images, args.seed)?;
+    let dataset = dataset(samples, missed, args);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    write_json(&args.out.join("dataset.json"), &dataset)?;
+    train_svm(&dataset, args)?;
+    let augmented = Perturbation::default();
+    for arm in [Arm::Left, Arm::Right] {
+        train_arm(&dataset.samples, &dataset.train, arm, &augmented, &args.out, &args.config)?;
+    }
+    if args.baselines {
+        train_baselines(&dataset, args, &args.config, false)?;
+    }
+    eprintln!("model written to {}", args.out.display());
+    Ok(())
+}
+
+/// Trains the comparison networks a model folder lacks, on its stored demonstrations; a folder
+/// written before the held-out-positions split existed gets the split added to its dataset.json.
+pub fn add_comparisons_cmd(args: &TrainArgs) -> Result<()> {
+    let path = args.out.join("dataset.json");
+    let mut dataset: DatasetFile = read_json(&path)?;
+    if dataset.heldout_positions.is_none() {
+        dataset.heldout_positions = Some(position_split(&dataset.samples, dataset.seed));
+        write_json(&path, &dataset)?;
+    }
+    train_baselines(&dataset, args, &args.config, true)?;
+    eprintln!("comparison networks written to {}", args.out.display());
+    Ok(())
+}
+
+fn position_split(samples: &[Sample], seed: u64) -> PositionSplit {
+    let positions = heldout_positions(seed);
+    let Split { train, test } = split_by_position(samples, &positions);
+    PositionSplit { positions, train, test }
+}
+
+fn dataset(samples: Vec<Sample>, missed: usize, args: &TrainArgs) -> DatasetFile {
+    let Split { train, test } = split_by_image(&samples, args.test_fraction, args.seed);
+    eprintln!(
+        "{} samples ({missed} frames without a detection), {} for training, {} held out",
+        samples.len(),
+        train.len(),
+        test.len()
+    );
+    let heldout_positions = Some(position_split(&samples, args.seed));
+    DatasetFile {
+        source: "pepper_sim scripted demonstrator".into(),
+        images: args.images,
+        missed_detections: missed,
+        seed: args.seed,
+        samples,
+        train,
+        test,
+        heldout_positions,
+    }
+}
+
+fn heldout_positions(seed: u64) -> Vec<usize> {
+    let abs_y: Vec<f64> = marked_positions().iter().map(|p| p.y_m.abs()).collect();
+    let (narrowest, widest) = abs_y.iter().fold((f64::MAX, 0.0_f64), |(lo, hi), y| (lo.min(*y), hi.max(*y)));
+    let mut rng = SplitMix(seed ^ 0x4e1d);
+    let mut chosen = Vec::new();
+    for left in [false, true] {
+        let side = marked_positions().into_iter().map(|p| p.y_m > 0.0);
+        let mut inner: Vec<usize> = side
+            .enumerate()
+            .filter(|(i, on_left)| {
+                *on_left == left && abs_y[*i] > narrowest + 1e-9 && abs_y[*i] < widest - 1e-9
+            })
+            .map(|(i, _)| i)
+            .collect();
+        for _ in 0..HELDOUT_PER_SIDE.min(inner.len()) {
+            chosen.push(inner.swap_remove(rng.below(inner.len())));
+        }
+    }
+    chosen.sort_unstable();
+    chosen
+}
+
+/// The comparison networks of `eval`; with `skip_existing`, those whose card is already there are
+/// left as they are.
+fn train_baselines(
+    dataset: &DatasetFile,
+    args: &TrainArgs,
+    config: &TrainConfig,
+    skip_existing: bool,
+) -> Result<()> {
+    let seq2seq = TrainConfig { mode: Mode::SequenceToSequence, ..*config };
+    let (augmented, samples) = (Perturbation::default(), &dataset.samples);
+    let far_train = dataset.heldout_positions.as_ref().map(|split| split.train.as_slice());
+    let jobs = [
+        (ORIGINAL_DIR, Some(dataset.train.as_slice()), Perturbation::None, config),
+        (SEQ2SEQ_DIR, Some(dataset.train.as_slice()), augmented, &seq2seq),
+        (HELDOUT_DIR, far_train, augmented, config),
+    ];
+    for arm in [Arm::Left, Arm::Right] {
+        for (folder, train_set, perturbation, config) in &jobs {
+            let out = args.out.join(folder);
+            let (Some(train_set), false) = (train_set, skip_existing && store::card_path(&out, arm).exists())
+            else {
+                continue;
+            };
+            train_arm(samples, train_set, arm, perturbation, &out, config)?;
+        }
+    }
+    Ok(())
+}
+
+fn train_svm(dataset: &DatasetFile, args: &TrainArgs) -> Result<()> {
+    let features: Vec<[f64; 4]> = dataset.train.iter().map(|i| dataset.samples[*i].features()).collect();
+    let arms: Vec<Arm> = dataset.train.iter().map(|i| dataset.samples[*i].arm).collect();
+    let selector = ArmSelector::train(&features, &arms, args.svm)?;
+    write_json(&args.out.join("svm.json"), &selector)
+}
+
+fn train_arm(
+    samples: &[Sample],
+    train_set: &[usize],
+    arm: Arm,
+    perturbation: &Perturbation,
+    out: &Path,
+    config: &TrainConfig,
+) -> Result<()> {
+    let chosen = train_set.iter().map(|i| &samples[*i]).filter(|s| s.arm == arm);
+    let data = Trajectories::build(chosen, perturbation);
+    if data.is_empty() {
+        bail!("no training demonstrations for the {arm:?} arm");
+    }
+    let what = format!("{arm:?} arm into {} ({:?}, {perturbation:?})", out.display(), config.mode);
+    eprintln!("training the {what} on {} trajectories", data.len());
+    let bar = progress_bar(config.iterations as u64, &format!("  {arm:?}"));
+    let trained = train(&data, config, |iteration, loss| {
+        bar.set_position(iteration as u64);
+        bar.set_message(format!("loss {loss:.6}"));
+        if iteration % 100 == 0 {
+            bar.suspend(|| {
+                eprintln!("  {arm:?} iteration {iteration}/{}: loss {loss:.6}", config.iterations)
+            });
+        }
+    })?;
+    bar.finish_and_clear();
+    let report = &trained.report;
+    eprintln!("  {arm:?} done in {:.1} s, {:.0} sequences/s", report.wall_secs, report.sequences_per_sec);
+    let card = ModelCard {
+        arm,
+        architecture: Architecture::with_mode(config.mode),
+        joint_names: arm.joint_names().map(String::from).to_vec(),
+        input_norm: trained.input_norm.clone(),
+        output_norm: trained.output_norm.clone(),
+        perturbation: *perturbation,
+        training: trained.report.clone(),
+    };
+    store::save(out, &trained, &card)?;
+    Ok(())
+}
