@@ -287,11 +287,25 @@ enum Command {
         #[command(subcommand)]
         command: TopicCommand,
     },
-    /// Learn from demonstrations: collect them from the simulator, train the SVM and the GRUs.
+    /// Record demonstrations from the simulator into an MCAP file (images, head states, grasps).
+    Collect {
+        #[arg(short, long, default_value = "recordings/demonstrations.mcap")]
+        output: PathBuf,
+        /// Demonstration images over the 24 positions (the paper's 574).
+        #[arg(long, default_value_t = 574)]
+        images: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+    /// Learn from demonstrations: collect them from the simulator (or read a recording), train the
+    /// SVM and the GRUs.
     Train {
         /// Folder the model is written to.
         #[arg(long, default_value = "models/pepper-sim")]
         out: PathBuf,
+        /// Learn from this demonstrations recording (`graspflow collect`) instead of the simulator.
+        #[arg(long)]
+        demos: Option<PathBuf>,
         /// Demonstration images over the 24 positions (the paper's 574).
         #[arg(long, default_value_t = 574)]
         images: usize,
@@ -326,6 +340,10 @@ enum Command {
     Eval {
         #[arg(long, default_value = "models/pepper-sim")]
         model: PathBuf,
+        /// Evaluate on every demonstration of this recording instead of the held-out images
+        /// (the model folder's metrics.json is then left alone).
+        #[arg(long)]
+        demos: Option<PathBuf>,
         /// Also write the paper's figures (PNG) and report.md into this folder.
         #[arg(long)]
         report: Option<PathBuf>,
@@ -442,8 +460,10 @@ fn run(command: Command) -> Result<ExitCode> {
         Command::Sim { command: SimCommand::Demonstrations { images, seed } } => {
             sim_cmds::demonstrations(images, seed)?
         }
+        Command::Collect { output, images, seed } => learn::collect_cmd(&output, images, seed)?,
         Command::Train {
             out,
+            demos,
             images,
             iterations,
             batch,
@@ -463,15 +483,25 @@ fn run(command: Command) -> Result<ExitCode> {
                 ..Default::default()
             };
             let svm = graspflow_learn::svm::SvmConfig { c: svm_c, gamma: svm_gamma };
-            let args =
-                learn::TrainArgs { out, images, seed, test_fraction, config, svm, baselines: !no_baselines };
+            let args = learn::TrainArgs {
+                out,
+                demos,
+                images,
+                seed,
+                test_fraction,
+                config,
+                svm,
+                baselines: !no_baselines,
+            };
             if add_comparisons {
                 learn::add_comparisons_cmd(&args)?
             } else {
                 learn::train_cmd(&args)?
             }
         }
-        Command::Eval { model, report, json } => learn::eval_cmd(&model, report.as_deref(), json)?,
+        Command::Eval { model, demos, report, json } => {
+            learn::eval_cmd(&model, demos.as_deref(), report.as_deref(), json)?
+        }
         Command::Schema => print!("{}", graspflow_launch::json_schema()),
         Command::Types { name: None } => {
             for info in &graspflow_schemas::ALL_TYPES {

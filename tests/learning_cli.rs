@@ -72,3 +72,48 @@ fn assert_figures(report: &std::path::Path) {
         assert!(drawn > pixels.len() / 100, "{figure}: only {drawn} dark values");
     }
 }
+
+#[test]
+fn collect_writes_demonstrations_that_train_reads_as_the_simulator_gives_them() {
+    let dir = std::env::temp_dir().join(format!("graspflow-test-{}-collect", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let recording = dir.join("demos.mcap");
+    let collect = Command::new(GRASPFLOW)
+        .args(["collect", "--images", "48", "-o"])
+        .arg(&recording)
+        .output()
+        .expect("graspflow collect");
+    assert!(collect.status.success(), "{}", String::from_utf8_lossy(&collect.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("demos.manifest.json")).expect("manifest"))
+            .expect("JSON");
+    assert_eq!(manifest["demonstrations"].as_array().map(Vec::len), Some(24), "{manifest}");
+    assert_eq!(manifest["images"], 48);
+
+    let train = |args: &[&str], out: &std::path::Path| {
+        let output = Command::new(GRASPFLOW)
+            .args(["train", "--images", "48", "--iterations", "5", "--batch", "16", "--no-baselines"])
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .expect("graspflow train");
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let text = std::fs::read_to_string(out.join("dataset.json")).expect("dataset.json");
+        serde_json::from_str::<serde_json::Value>(&text).expect("JSON")
+    };
+    let from_file = train(&["--demos", recording.to_str().expect("utf-8 path")], &dir.join("from-file"));
+    let from_sim = train(&[], &dir.join("from-sim"));
+    assert_eq!(from_file["samples"], from_sim["samples"], "the recording holds what the simulator showed");
+    assert!(from_file["source"].as_str().is_some_and(|s| s.contains("demos.mcap")));
+
+    let not_demos = Command::new(GRASPFLOW)
+        .args(["train", "--demos", "recordings/grasp_sim_demo.mcap", "--out"])
+        .arg(dir.join("never"))
+        .output()
+        .expect("graspflow train");
+    assert!(!not_demos.status.success());
+    let stderr = String::from_utf8_lossy(&not_demos.stderr);
+    assert!(stderr.contains("grasp_sim_demo.mcap") && stderr.contains("/demonstration"), "{stderr}");
+}

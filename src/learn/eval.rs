@@ -2,6 +2,7 @@
 //! ones (the NAOqi hand point), on held-out images, perturbed starts, held-out table positions,
 //! and for the comparison networks; the SVM's test accuracy and its (C, gamma) sweep.
 
+use super::demos::read_demos;
 use super::{read_json, report, write_json, DatasetFile, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR};
 use anyhow::{bail, Result};
 use graspflow_learn::augment::SplitMix;
@@ -239,16 +240,45 @@ pub struct Evaluation<'a> {
     pub metrics: Metrics,
 }
 
-pub fn eval_cmd(dir: &Path, report_dir: Option<&Path>, json: bool) -> Result<()> {
+/// The model's training images with every sample of `demos` as the test set.
+fn dataset_on(model: DatasetFile, demos: &Path) -> Result<DatasetFile> {
+    let (samples, missed) = read_demos(demos)?;
+    let mut combined: Vec<Sample> = model.train.iter().map(|i| model.samples[*i].clone()).collect();
+    let train = (0..combined.len()).collect();
+    let test = (combined.len()..combined.len() + samples.len()).collect();
+    combined.extend(samples);
+    let source = format!("{}, tested on {}", model.source, demos.display());
+    Ok(DatasetFile {
+        source,
+        missed_detections: missed,
+        samples: combined,
+        train,
+        test,
+        heldout_positions: None,
+        ..model
+    })
+}
+
+pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, json: bool) -> Result<()> {
     let pepper = Pepper::load(&default_urdf())?;
-    let dataset: DatasetFile = read_json(&dir.join("dataset.json"))?;
+    let mut dataset: DatasetFile = read_json(&dir.join("dataset.json"))?;
+    if let Some(demos) = demos {
+        dataset = dataset_on(dataset, demos)?;
+    }
     if dataset.test.is_empty() {
         bail!("{}: no held-out samples to evaluate on", dir.join("dataset.json").display());
     }
     let selector: ArmSelector = read_json(&dir.join("svm.json"))?;
     let errors = all_errors(&pepper, dir, &dataset)?;
     let metrics = metrics(&dataset, &selector, &errors);
-    write_json(&dir.join("metrics.json"), &metrics)?;
+    match (demos, report_dir) {
+        (None, _) => write_json(&dir.join("metrics.json"), &metrics)?,
+        (Some(_), Some(report_dir)) => {
+            std::fs::create_dir_all(report_dir)?;
+            write_json(&report_dir.join("metrics.json"), &metrics)?
+        }
+        (Some(_), None) => {}
+    }
     print_metrics(&metrics);
     let evaluation = Evaluation { dir, dataset, errors, metrics };
     if let Some(report_dir) = report_dir {

@@ -1,6 +1,7 @@
-//! `graspflow train` and `graspflow eval`: the paper's learning and its evaluation on demonstrations
-//! collected from the simulated Pepper (the scripted demonstrator, the rendered camera and the
-//! detector: (Cx, Cy) are detected, not taken from ground truth).
+//! `graspflow collect`, `train` and `eval`: the paper's learning and its evaluation on
+//! demonstrations collected from the simulated Pepper (the scripted demonstrator, the rendered
+//! camera and the detector: (Cx, Cy) are detected, not taken from ground truth), either straight
+//! from the simulator or from a demonstrations recording (`demos`).
 //!
 //! A model folder holds the arm selector (`svm.json`), the two arms' generators (`gru_*`), the
 //! demonstrations with their splits (`dataset.json`) and, for the paper's comparisons, the same
@@ -9,11 +10,13 @@
 //! with `--report`, the figures and `report.md`.
 
 mod collect;
+mod demos;
 mod eval;
 mod plots;
 mod report;
 mod train;
 
+pub use collect::collect_cmd;
 pub use eval::eval_cmd;
 pub use train::{add_comparisons_cmd, train_cmd, TrainArgs};
 

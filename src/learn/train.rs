@@ -2,6 +2,7 @@
 //! comparison networks of the paper's evaluation.
 
 use super::collect::collect_from_sim;
+use super::demos::read_demos;
 use super::{
     progress_bar, read_json, write_json, DatasetFile, PositionSplit, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR,
 };
@@ -19,6 +20,8 @@ use std::path::Path;
 #[derive(Debug)]
 pub struct TrainArgs {
     pub out: std::path::PathBuf,
+    /// A demonstrations recording to learn from instead of collecting from the simulator.
+    pub demos: Option<std::path::PathBuf>,
     pub images: usize,
     pub seed: u64,
     pub test_fraction: f64,
@@ -34,9 +37,22 @@ pub struct TrainArgs {
 const HELDOUT_PER_SIDE: usize = 2;
 
 pub fn train_cmd(args: &TrainArgs) -> Result<()> {
-    eprintln!("collecting {} demonstration images from the simulator (seed {})", args.images, args.seed);
-    let (samples, missed) = collect_from_sim(args.images, args.seed)?;
-    let dataset = dataset(samples, missed, args);
+    let (samples, missed, source) = match &args.demos {
+        Some(path) => {
+            eprintln!("reading demonstrations from {}", path.display());
+            let (samples, missed) = read_demos(path)?;
+            (samples, missed, format!("recording {}", path.display()))
+        }
+        None => {
+            eprintln!(
+                "collecting {} demonstration images from the simulator (seed {})",
+                args.images, args.seed
+            );
+            let (samples, missed) = collect_from_sim(args.images, args.seed)?;
+            (samples, missed, "pepper_sim scripted demonstrator".to_string())
+        }
+    };
+    let dataset = dataset(samples, missed, source, args);
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     write_json(&args.out.join("dataset.json"), &dataset)?;
     train_svm(&dataset, args)?;
@@ -65,13 +81,26 @@ pub fn add_comparisons_cmd(args: &TrainArgs) -> Result<()> {
     Ok(())
 }
 
+/// Holds out table positions: on the marked grid, two inner ones per side; for a recording of other
+/// demonstrations, a sixth of them (at least one), drawn with `seed`.
 fn position_split(samples: &[Sample], seed: u64) -> PositionSplit {
-    let positions = heldout_positions(seed);
+    let present: std::collections::BTreeSet<usize> = samples.iter().map(|s| s.position).collect();
+    let grid = marked_positions().len();
+    let positions = if present.iter().copied().eq(0..grid) {
+        heldout_positions(seed)
+    } else {
+        let mut pool: Vec<usize> = present.into_iter().collect();
+        let mut rng = SplitMix(seed ^ 0x4e1d);
+        let count = (pool.len() / 6).max(1).min(pool.len().saturating_sub(1));
+        let mut chosen: Vec<usize> = (0..count).map(|_| pool.swap_remove(rng.below(pool.len()))).collect();
+        chosen.sort_unstable();
+        chosen
+    };
     let Split { train, test } = split_by_position(samples, &positions);
     PositionSplit { positions, train, test }
 }
 
-fn dataset(samples: Vec<Sample>, missed: usize, args: &TrainArgs) -> DatasetFile {
+fn dataset(samples: Vec<Sample>, missed: usize, source: String, args: &TrainArgs) -> DatasetFile {
     let Split { train, test } = split_by_image(&samples, args.test_fraction, args.seed);
     eprintln!(
         "{} samples ({missed} frames without a detection), {} for training, {} held out",
@@ -81,8 +110,8 @@ fn dataset(samples: Vec<Sample>, missed: usize, args: &TrainArgs) -> DatasetFile
     );
     let heldout_positions = Some(position_split(&samples, args.seed));
     DatasetFile {
-        source: "pepper_sim scripted demonstrator".into(),
-        images: args.images,
+        source,
+        images: samples.len() + missed,
         missed_detections: missed,
         seed: args.seed,
         samples,
