@@ -103,13 +103,7 @@ pub fn histogram(area: &Area, title: &str, series: &[Series]) -> Result<()> {
             .label(label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
     }
-    chart
-        .configure_series_labels()
-        .label_font(text(14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    legend(&mut chart)
 }
 
 /// One line's data: a name for the legend, its (x, y) points and a colour.
@@ -147,8 +141,16 @@ pub fn lines(area: &Area, title: &str, (x_desc, y_desc): (&str, &str), series: &
             .label(line.name.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 16, y)], color.stroke_width(2)));
     }
+    legend(&mut chart)
+}
+
+/// The series' labels, top right.
+fn legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
+) -> Result<()> {
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .label_font(text(14))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
