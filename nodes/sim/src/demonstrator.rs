@@ -1,7 +1,8 @@
 //! The scripted demonstrator: it stands in for the person who guided Pepper's arm to the cube.
 //! For a cube position it picks the arm a person would (left half of the table: left arm; right
 //! half: right; either, at random, inside a middle band), finds the final joint angles with IK at a
-//! hand point placed near the cube centre with human-like scatter, and looks at the cube from
+//! hand point placed near the cube centre with human-like scatter, nearest a preferred grasping
+//! posture (a person keeps a similar posture from one grasp to the next), and looks at the cube from
 //! several head orientations, so that the paper's collection (24 positions, 574 images) can be
 //! reproduced. Every choice is drawn from one seed.
 
@@ -27,6 +28,9 @@ pub struct DemonstratorConfig {
     /// Hand opening at the start and the end of a demonstration (0 closed .. 1 open).
     pub hand_initial: f64,
     pub hand_final: f64,
+    /// The posture the person prefers to grasp with, left arm (the right arm's is its mirror);
+    /// radians, `Arm::joint_names` order without the hand.
+    pub grasp_posture_rad: ArmAngles,
     /// Head orientations are drawn in these ranges, radians, keeping those that see the mark at
     /// least `view_margin_px` inside the image.
     pub head_yaw_rad: (f64, f64),
@@ -44,6 +48,7 @@ impl Default for DemonstratorConfig {
             initial_scatter_rad: 0.02,
             hand_initial: 0.3,
             hand_final: 0.9,
+            grasp_posture_rad: [0.8, 0.3, -0.3, -1.2, 0.0],
             head_yaw_rad: (-0.6, 0.6),
             head_pitch_rad: (-0.3, 0.5),
             view_margin_px: 15.0,
@@ -130,11 +135,11 @@ impl<'a> Demonstrator<'a> {
         placement: &Placement,
     ) -> Result<[f64; ARM_JOINTS + 1], DemonstrationError> {
         let target = placement.cube_centre() + self.scatter();
-        let seed = &self.initial_state(arm);
-        let seed: ArmAngles = std::array::from_fn(|i| seed[i]);
-        let angles = ik::solve(self.pepper, arm, self.config.tool, &target, &seed).map_err(|source| {
-            DemonstrationError::Unreachable { x_m: placement.x_m, y_m: placement.y_m, source }
-        })?;
+        let preferred = mirrored(arm, self.config.grasp_posture_rad);
+        let angles =
+            ik::solve_near(self.pepper, arm, self.config.tool, &target, &preferred).map_err(|source| {
+                DemonstrationError::Unreachable { x_m: placement.x_m, y_m: placement.y_m, source }
+            })?;
         let mut final_angles = [self.config.hand_final; ARM_JOINTS + 1];
         final_angles[..ARM_JOINTS].copy_from_slice(&angles);
         Ok(final_angles)
@@ -181,13 +186,20 @@ fn initial_state(
     config: &DemonstratorConfig,
     rng: &mut Rng,
 ) -> [f64; ARM_JOINTS + 1] {
-    let side = if arm == Arm::Left { 1.0 } else { -1.0 };
-    let nominal: ArmAngles = [1.0, 0.3 * side, -side, -0.6 * side, 0.0];
+    let nominal = mirrored(arm, [1.0, 0.3, -1.0, -0.6, 0.0]);
     let varied: ArmAngles = std::array::from_fn(|i| nominal[i] + config.initial_scatter_rad * rng.gaussian());
     let angles = ik::clamp(arm, &pepper.limits(arm), varied);
     let mut initial = [config.hand_initial; ARM_JOINTS + 1];
     initial[..ARM_JOINTS].copy_from_slice(&angles);
     initial
+}
+
+/// A left-arm posture as `arm`'s: the arms mirror each other in the torso's x-z plane, so every
+/// joint but shoulder pitch changes sign.
+fn mirrored(arm: Arm, left: ArmAngles) -> ArmAngles {
+    let side = if arm == Arm::Left { 1.0 } else { -1.0 };
+    let [pitch, roll, elbow_yaw, elbow_roll, wrist_yaw] = left;
+    [pitch, roll * side, elbow_yaw * side, elbow_roll * side, wrist_yaw * side]
 }
 
 /// How many images each of `positions` gets so that they add up to `total`: as even as possible,

@@ -38,16 +38,18 @@ impl Placement {
     }
 }
 
-/// The 24 marked positions on a 5 cm grid: 3 rows (x 0.20, 0.25, 0.30 m) by 8 columns (y -0.20 ..
-/// 0.20 m without the centre column, which the far row's hands cannot reach past the torso and
-/// where either arm could be used). Row-major, nearest row first, from the right (-y) to the left.
+/// The 24 marked positions on a 5 cm grid: 2 rows (x 0.225, 0.275 m) by 12 columns (y -0.275 ..
+/// 0.275 m, none on the centre line). Pepper's short arms reach the table top only between about
+/// x 0.21 and 0.30 m, and at the near edge only with the elbow on its anti-collision limit; the
+/// rows keep every demonstration inside that band with the elbow off its limit, as a person
+/// marking a real workbench would. Row-major, nearest row first, from the right (-y) to the left.
 pub fn marked_positions() -> Vec<Placement> {
-    let rows = (0..3).map(|r| 0.20 + 0.05 * f64::from(r));
-    let columns = (-4..=4).filter(|c| *c != 0).map(|c| 0.05 * f64::from(c));
+    let rows = (0..2).map(|r| 0.225 + 0.05 * f64::from(r));
+    let columns = (-6..6).map(|c| 0.025 + 0.05 * f64::from(c));
     rows.flat_map(|x_m| columns.clone().map(move |y_m| Placement { x_m, y_m })).collect()
 }
 
 /// Where random placements are drawn: the band the marked positions span, x in `REACH_X_M` and
 /// |y| in `REACH_ABS_Y_M`, on either side.
-pub const REACH_X_M: (f64, f64) = (0.20, 0.30);
-pub const REACH_ABS_Y_M: (f64, f64) = (0.05, 0.20);
+pub const REACH_X_M: (f64, f64) = (0.225, 0.275);
+pub const REACH_ABS_Y_M: (f64, f64) = (0.025, 0.275);

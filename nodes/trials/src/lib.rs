@@ -9,8 +9,8 @@
 //!   ends its trial as a failure) and `timing` (`graspflow_msgs/msg/TrajectoryTiming`, optional:
 //!   the latencies reported).
 //!
-//! Placements: `random` (uniform in the reachable band of the table, x 0.20..0.30 m,
-//! |y| 0.05..0.20 m, either side) or `grid` (the 24 marked positions in turn). The arm counted as
+//! Placements: `random` (uniform in the reachable band of the table, x 0.225..0.275 m,
+//! |y| 0.025..0.275 m, either side, the band the marked positions span) or `grid` (the 24 marked positions in turn). The arm counted as
 //! correct is the one the demonstrator would use (the cube's side; either within the 3 cm middle
 //! band).
 //!
