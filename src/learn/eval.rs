@@ -93,24 +93,31 @@ pub fn features_and_arms(dataset: &DatasetFile, indices: &[usize]) -> (Vec<[f64;
     indices.iter().map(|i| (dataset.samples[*i].features(), dataset.samples[*i].arm)).unzip()
 }
 
-/// Test accuracy of an SVM for every (C, gamma) of the sweep, trained on the training images.
-fn svm_grid(dataset: &DatasetFile) -> Vec<SvmMetrics> {
+/// One (C, gamma) of the sweep: the SVM trained on the training images (none if training failed)
+/// and its test accuracy.
+#[derive(Debug)]
+pub struct SweepCell {
+    pub config: SvmConfig,
+    pub selector: Option<ArmSelector>,
+    pub test_accuracy: f64,
+}
+
+fn svm_sweep(dataset: &DatasetFile) -> Vec<SweepCell> {
     let (train_x, train_y) = features_and_arms(dataset, &dataset.train);
     let (test_x, test_y) = features_and_arms(dataset, &dataset.test);
-    let mut grid = Vec::new();
-    for c in SVM_C {
-        for gamma in SVM_GAMMA {
-            let test_accuracy = match ArmSelector::train(&train_x, &train_y, SvmConfig { c, gamma }) {
-                Ok(selector) => selector.accuracy(&test_x, &test_y),
-                Err(err) => {
-                    eprintln!("warning: {err}");
-                    f64::NAN
-                }
-            };
-            grid.push(SvmMetrics { c, gamma, test_accuracy });
-        }
-    }
-    grid
+    let configs = SVM_C.iter().flat_map(|&c| SVM_GAMMA.iter().map(move |&gamma| SvmConfig { c, gamma }));
+    configs
+        .map(|config| match ArmSelector::train(&train_x, &train_y, config) {
+            Ok(selector) => {
+                let test_accuracy = selector.accuracy(&test_x, &test_y);
+                SweepCell { config, selector: Some(selector), test_accuracy }
+            }
+            Err(err) => {
+                eprintln!("warning: {err}");
+                SweepCell { config, selector: None, test_accuracy: f64::NAN }
+            }
+        })
+        .collect()
 }
 
 /// Where the final generated point puts the hand, against where the demonstration put it.
@@ -123,7 +130,7 @@ pub fn final_error_mm(pepper: &Pepper, model: &TrajectoryModel, sample: &Sample,
 }
 
 /// The left and right models of a folder, indexed by `arm_index`.
-pub fn load_models(dir: &Path) -> Result<[TrajectoryModel; 2]> {
+fn load_models(dir: &Path) -> Result<[TrajectoryModel; 2]> {
     Ok([TrajectoryModel::load(dir, Arm::Left)?, TrajectoryModel::load(dir, Arm::Right)?])
 }
 
@@ -143,17 +150,22 @@ fn errors_on(
     chosen.map(|s| final_error_mm(pepper, &models[arm_index(s.arm)], s, &s.initial)).collect()
 }
 
+/// `initial` with each arm joint moved uniformly within +-0.2 rad (the hand left as it is).
+pub fn perturbed(initial: &Point, rng: &mut SplitMix) -> Point {
+    let mut start = *initial;
+    for angle in start.iter_mut().take(5) {
+        *angle += (rng.uniform() * 2.0 - 1.0) * 0.2;
+    }
+    start
+}
+
 /// 1000 initial states perturbed within +-0.2 rad per joint, spread over the test samples.
 pub fn perturbed_starts(dataset: &DatasetFile) -> Vec<(usize, Point)> {
     let mut rng = SplitMix(0x0070_e27b);
     (0..1000)
         .map(|_| {
             let index = dataset.test[rng.below(dataset.test.len())];
-            let mut start = dataset.samples[index].initial;
-            for angle in start.iter_mut().take(5) {
-                *angle += (rng.uniform() * 2.0 - 1.0) * 0.2;
-            }
-            (index, start)
+            (index, perturbed(&dataset.samples[index].initial, &mut rng))
         })
         .collect()
 }
@@ -171,27 +183,47 @@ fn perturbation_errors(pepper: &Pepper, models: &[TrajectoryModel; 2], dataset: 
 
 const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
 
-/// The errors of every network the folder holds.
-fn all_errors(pepper: &Pepper, dir: &Path, dataset: &DatasetFile) -> Result<Errors> {
+/// Every network of a model folder: the main pair and the comparisons `train` wrote.
+#[derive(Debug)]
+pub struct Models {
+    pub main: [TrajectoryModel; 2],
+    pub original: Option<[TrajectoryModel; 2]>,
+    pub seq2seq: Option<[TrajectoryModel; 2]>,
+    pub heldout: Option<[TrajectoryModel; 2]>,
+}
+
+impl Models {
+    fn load(dir: &Path) -> Result<Self> {
+        Ok(Self {
+            main: load_models(dir)?,
+            original: optional_models(&dir.join(ORIGINAL_DIR))?,
+            seq2seq: optional_models(&dir.join(SEQ2SEQ_DIR))?,
+            heldout: optional_models(&dir.join(HELDOUT_DIR))?,
+        })
+    }
+}
+
+/// The errors of every network.
+fn all_errors(pepper: &Pepper, models: &Models, dataset: &DatasetFile) -> Errors {
     let (samples, test) = (&dataset.samples, &dataset.test);
-    let models = load_models(dir)?;
+    let main = &models.main;
     let mut errors = Errors {
-        left: errors_on(pepper, &models, samples, test, &[Arm::Left]),
-        right: errors_on(pepper, &models, samples, test, &[Arm::Right]),
-        perturbation: perturbation_errors(pepper, &models, dataset),
+        left: errors_on(pepper, main, samples, test, &[Arm::Left]),
+        right: errors_on(pepper, main, samples, test, &[Arm::Right]),
+        perturbation: perturbation_errors(pepper, main, dataset),
         ..Errors::default()
     };
-    if let Some(original) = optional_models(&dir.join(ORIGINAL_DIR))? {
-        errors.original_data = errors_on(pepper, &original, samples, test, &BOTH);
-        errors.original_data_perturbation = perturbation_errors(pepper, &original, dataset);
+    if let Some(original) = &models.original {
+        errors.original_data = errors_on(pepper, original, samples, test, &BOTH);
+        errors.original_data_perturbation = perturbation_errors(pepper, original, dataset);
     }
-    if let Some(seq2seq) = optional_models(&dir.join(SEQ2SEQ_DIR))? {
-        errors.sequence_to_sequence = errors_on(pepper, &seq2seq, samples, test, &BOTH);
+    if let Some(seq2seq) = &models.seq2seq {
+        errors.sequence_to_sequence = errors_on(pepper, seq2seq, samples, test, &BOTH);
     }
-    if let (Some(split), Some(far)) = (&dataset.heldout_positions, optional_models(&dir.join(HELDOUT_DIR))?) {
-        errors.heldout_positions = errors_on(pepper, &far, samples, &split.test, &BOTH);
+    if let (Some(split), Some(far)) = (&dataset.heldout_positions, &models.heldout) {
+        errors.heldout_positions = errors_on(pepper, far, samples, &split.test, &BOTH);
     }
-    Ok(errors)
+    errors
 }
 
 /// A comparison folder's models, or none when `train --no-baselines` left it out.
@@ -207,7 +239,7 @@ fn stats_if_any(errors: &[f64]) -> Option<ErrorStats> {
     (!errors.is_empty()).then(|| ErrorStats::of(errors))
 }
 
-fn metrics(dataset: &DatasetFile, selector: &ArmSelector, errors: &Errors) -> Metrics {
+fn metrics(dataset: &DatasetFile, selector: &ArmSelector, errors: &Errors, sweep: &[SweepCell]) -> Metrics {
     let (features, arms) = features_and_arms(dataset, &dataset.test);
     let heldout_positions = dataset.heldout_positions.as_ref().and_then(|split| {
         let stats = stats_if_any(&errors.heldout_positions)?;
@@ -227,7 +259,14 @@ fn metrics(dataset: &DatasetFile, selector: &ArmSelector, errors: &Errors) -> Me
             gamma: selector.config.gamma,
             test_accuracy: selector.accuracy(&features, &arms),
         },
-        svm_grid: svm_grid(dataset),
+        svm_grid: sweep
+            .iter()
+            .map(|cell| SvmMetrics {
+                c: cell.config.c,
+                gamma: cell.config.gamma,
+                test_accuracy: cell.test_accuracy,
+            })
+            .collect(),
     }
 }
 
@@ -236,6 +275,8 @@ fn metrics(dataset: &DatasetFile, selector: &ArmSelector, errors: &Errors) -> Me
 pub struct Evaluation<'a> {
     pub dir: &'a Path,
     pub dataset: DatasetFile,
+    pub models: Models,
+    pub sweep: Vec<SweepCell>,
     pub errors: Errors,
     pub metrics: Metrics,
 }
@@ -269,8 +310,10 @@ pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, jso
         bail!("{}: no held-out samples to evaluate on", dir.join("dataset.json").display());
     }
     let selector: ArmSelector = read_json(&dir.join("svm.json"))?;
-    let errors = all_errors(&pepper, dir, &dataset)?;
-    let metrics = metrics(&dataset, &selector, &errors);
+    let models = Models::load(dir)?;
+    let errors = all_errors(&pepper, &models, &dataset);
+    let sweep = svm_sweep(&dataset);
+    let metrics = metrics(&dataset, &selector, &errors, &sweep);
     match (demos, report_dir) {
         (None, _) => write_json(&dir.join("metrics.json"), &metrics)?,
         (Some(_), Some(report_dir)) => {
@@ -280,7 +323,7 @@ pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, jso
         (Some(_), None) => {}
     }
     print_metrics(&metrics);
-    let evaluation = Evaluation { dir, dataset, errors, metrics };
+    let evaluation = Evaluation { dir, dataset, models, sweep, errors, metrics };
     if let Some(report_dir) = report_dir {
         report::write(&evaluation, report_dir)?;
         println!("report written to {}", report_dir.join("report.md").display());

@@ -1,14 +1,15 @@
 //! `graspflow eval --report DIR`: the paper's figures as PNG files and `report.md` beside them,
 //! every number in it taken from this evaluation.
 
-use super::eval::{arm_index, features_and_arms, load_models, ErrorStats, Evaluation, SVM_C, SVM_GAMMA};
+use super::eval::{
+    arm_index, features_and_arms, perturbed, ErrorStats, Evaluation, Models, SVM_C, SVM_GAMMA,
+};
 use super::plots::{histogram, lines, save_png, text, Area, Line, Series, PALETTE};
-use super::{read_json, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR};
+use super::{HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR};
 use anyhow::{Context as _, Result};
 use graspflow_learn::augment::SplitMix;
 use graspflow_learn::dataset::Sample;
-use graspflow_learn::store::{card_path, ModelCard};
-use graspflow_learn::svm::{ArmSelector, SvmConfig};
+use graspflow_learn::svm::ArmSelector;
 use graspflow_learn::trajectory::{cubic, Point};
 use graspflow_robot::Arm;
 use plotters::prelude::*;
@@ -22,7 +23,7 @@ pub fn write(evaluation: &Evaluation, dir: &Path) -> Result<()> {
     svm_figure(evaluation, &dir.join("fig9_svm_regions.png"))?;
     augmentation_figure(evaluation, &dir.join("fig10_augmented_vs_original.png"))?;
     perturbation_figure(evaluation, &dir.join("fig11_perturbation.png"))?;
-    let curves = loss_figure(evaluation.dir, &dir.join("fig3_loss_curves.png"))?;
+    let curves = loss_figure(&evaluation.models, &dir.join("fig3_loss_curves.png"))?;
     let markdown = markdown(evaluation, curves);
     let path = dir.join("report.md");
     std::fs::write(&path, markdown).with_context(|| format!("writing {}", path.display()))
@@ -76,7 +77,7 @@ fn test_sample<'a>(e: &'a Evaluation, arm: Arm) -> Option<&'a Sample> {
 const STARTS: usize = 8;
 
 fn trajectory_figure(e: &Evaluation, path: &Path) -> Result<()> {
-    let models = load_models(e.dir)?;
+    let models = &e.models.main;
     save_png(path, (1600, 640), |root| {
         let rows = root.split_evenly((2, 1));
         for (row, arm) in rows.iter().zip([Arm::Left, Arm::Right]) {
@@ -93,14 +94,6 @@ fn trajectory_figure(e: &Evaluation, path: &Path) -> Result<()> {
         }
         Ok(())
     })
-}
-
-fn perturbed(initial: &Point, rng: &mut SplitMix) -> Point {
-    let mut start = *initial;
-    for angle in start.iter_mut().take(5) {
-        *angle += (rng.uniform() * 2.0 - 1.0) * 0.2;
-    }
-    start
 }
 
 fn joint_panel(
@@ -141,21 +134,20 @@ fn joint_panel(
 
 /// Decision regions in the (Cx, HeadPitch) plane, Cy and HeadYaw held at their test-set means.
 fn svm_figure(e: &Evaluation, path: &Path) -> Result<()> {
-    let (train_x, train_y) = features_and_arms(&e.dataset, &e.dataset.train);
+    let (train_x, _) = features_and_arms(&e.dataset, &e.dataset.train);
     let (test_x, test_y) = features_and_arms(&e.dataset, &e.dataset.test);
     let mean = |k: usize| test_x.iter().map(|f| f[k]).sum::<f64>() / test_x.len().max(1) as f64;
     let (cy, yaw) = (mean(1), mean(3));
     let pitches = train_x.iter().chain(&test_x).map(|f| f[2]);
     let (pitch_lo, pitch_hi) = pitches.fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let region = Region { cy, yaw, pitch: (pitch_lo, pitch_hi) };
     save_png(path, (1500, 1200), |root| {
         let panels = root.split_evenly((SVM_C.len(), SVM_GAMMA.len()));
-        for (k, panel) in panels.iter().enumerate() {
-            let config = SvmConfig { c: SVM_C[k / SVM_GAMMA.len()], gamma: SVM_GAMMA[k % SVM_GAMMA.len()] };
-            let selector = ArmSelector::train(&train_x, &train_y, config)?;
-            let accuracy = selector.accuracy(&test_x, &test_y);
-            let title = format!("C {} gamma {}: {:.1} %", config.c, config.gamma, accuracy * 100.0);
-            let region = Region { cy, yaw, pitch: (pitch_lo, pitch_hi) };
-            region_panel(panel, &title, &selector, &region, (&test_x, &test_y))?;
+        for (cell, panel) in e.sweep.iter().zip(&panels) {
+            let Some(selector) = &cell.selector else { continue };
+            let (c, gamma) = (cell.config.c, cell.config.gamma);
+            let title = format!("C {c} gamma {gamma}: {:.1} %", cell.test_accuracy * 100.0);
+            region_panel(panel, &title, selector, &region, (&test_x, &test_y))?;
         }
         Ok(())
     })
@@ -216,27 +208,22 @@ pub struct Curve {
 }
 
 /// Training loss of one-to-many against sequence-to-sequence, per arm, from the model cards.
-fn loss_figure(model_dir: &Path, path: &Path) -> Result<Vec<Curve>> {
+fn loss_figure(models: &Models, path: &Path) -> Result<Vec<Curve>> {
     let mut series = Vec::new();
     let mut curves = Vec::new();
-    let folders =
-        [("one-to-many", model_dir.to_path_buf()), ("sequence-to-sequence", model_dir.join(SEQ2SEQ_DIR))];
-    for (k, (mode, dir)) in folders.iter().enumerate() {
-        for arm in [Arm::Left, Arm::Right] {
-            let file = card_path(dir, arm);
-            if !file.exists() {
-                continue;
-            }
-            let card: ModelCard = read_json(&file)?;
+    let pairs = [("one-to-many", Some(&models.main)), ("sequence-to-sequence", models.seq2seq.as_ref())];
+    for (k, (mode, pair)) in pairs.iter().enumerate() {
+        for model in pair.iter().flat_map(|pair| pair.iter()) {
+            let (arm, training) = (model.card.arm, &model.card.training);
             let name = format!("{arm:?} arm, {mode}");
             let points: Vec<(f64, f64)> =
-                card.training.losses.iter().map(|(i, l)| (*i as f64, f64::from(*l))).collect();
+                training.losses.iter().map(|(i, l)| (*i as f64, f64::from(*l))).collect();
             let final_loss = points.last().map_or(f64::NAN, |p| p.1);
             curves.push(Curve {
                 name: name.clone(),
                 final_loss,
-                iterations: card.training.config.iterations,
-                wall_secs: card.training.wall_secs,
+                iterations: training.config.iterations,
+                wall_secs: training.wall_secs,
             });
             series.push(Line { name, points, color: PALETTE[2 * k + arm_index(arm)] });
         }

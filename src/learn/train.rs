@@ -122,21 +122,17 @@ fn dataset(samples: Vec<Sample>, missed: usize, source: String, args: &TrainArgs
 }
 
 fn heldout_positions(seed: u64) -> Vec<usize> {
-    let abs_y: Vec<f64> = marked_positions().iter().map(|p| p.y_m.abs()).collect();
+    let positions = marked_positions();
+    let abs_y: Vec<f64> = positions.iter().map(|p| p.y_m.abs()).collect();
     let (narrowest, widest) = abs_y.iter().fold((f64::MAX, 0.0_f64), |(lo, hi), y| (lo.min(*y), hi.max(*y)));
+    let inner = |i: &usize| abs_y[*i] > narrowest + 1e-9 && abs_y[*i] < widest - 1e-9;
     let mut rng = SplitMix(seed ^ 0x4e1d);
     let mut chosen = Vec::new();
     for left in [false, true] {
-        let side = marked_positions().into_iter().map(|p| p.y_m > 0.0);
-        let mut inner: Vec<usize> = side
-            .enumerate()
-            .filter(|(i, on_left)| {
-                *on_left == left && abs_y[*i] > narrowest + 1e-9 && abs_y[*i] < widest - 1e-9
-            })
-            .map(|(i, _)| i)
-            .collect();
-        for _ in 0..HELDOUT_PER_SIDE.min(inner.len()) {
-            chosen.push(inner.swap_remove(rng.below(inner.len())));
+        let mut side: Vec<usize> =
+            (0..positions.len()).filter(|i| (positions[*i].y_m > 0.0) == left && inner(i)).collect();
+        for _ in 0..HELDOUT_PER_SIDE.min(side.len()) {
+            chosen.push(side.swap_remove(rng.below(side.len())));
         }
     }
     chosen.sort_unstable();

@@ -13,14 +13,10 @@ use graspflow_learn::model::{GruNet, HIDDEN};
 use graspflow_learn::trajectory::JOINTS;
 use std::time::Instant;
 
-fn arg(name: &str, default: usize) -> usize {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+// The root package's bench helpers, shared by path: a crate of its own for one function is not worth it.
+#[path = "../../../benches/common/mod.rs"]
+mod common;
+use common::arg;
 
 /// candle-nn's stock layers in the paper's shape: 2 x GRU(40), a linear output of 6.
 struct Stock {
@@ -87,7 +83,7 @@ fn report(label: &str, times: &[f64], batch: usize) {
 }
 
 fn main() -> candle_core::Result<()> {
-    let (steps, batch) = (arg("--steps", 60), arg("--batch", 256));
+    let (steps, batch): (usize, usize) = (arg("--steps", 60), arg("--batch", 256));
     println!("{steps} Adam steps of batch {batch} each (one-to-many, 20 steps of 2 x GRU(40) + Linear(6))");
     let ours = VarMap::new();
     let net = GruNet::new(&ours, &Device::Cpu)?;

@@ -10,10 +10,11 @@ pub struct MinMax {
 
 impl MinMax {
     /// The per-column range of `rows` (each of the same length).
-    pub fn fit<'a>(rows: impl IntoIterator<Item = &'a [f64]>) -> Self {
+    pub fn fit<R: AsRef<[f64]>>(rows: impl IntoIterator<Item = R>) -> Self {
         let mut min: Vec<f64> = Vec::new();
         let mut max: Vec<f64> = Vec::new();
         for row in rows {
+            let row = row.as_ref();
             if min.is_empty() {
                 min = row.to_vec();
                 max = row.to_vec();

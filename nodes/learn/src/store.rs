@@ -146,8 +146,8 @@ impl TrajectoryModel {
     pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
         let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
         let normalised = |point: &Point| -> [f32; INPUTS] {
-            let raw: Vec<f64> = features.iter().chain(point.iter()).copied().collect();
-            std::array::from_fn(|i| input_norm.apply(i, raw[i]) as f32)
+            let raw = |i: usize| if i < features.len() { features[i] } else { point[i - features.len()] };
+            std::array::from_fn(|i| input_norm.apply(i, raw(i)) as f32)
         };
         let denormalised = |output: &[f32; JOINTS]| -> Point {
             std::array::from_fn(|j| output_norm.invert_within(j, f64::from(output[j])))

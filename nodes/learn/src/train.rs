@@ -74,12 +74,11 @@ pub fn step_inputs(data: &Trajectories, index: usize, mode: Mode) -> [[f64; INPU
 /// The normalisation statistics of a training set: per input column over every step's input, and
 /// per joint over all points.
 pub fn fit_norms(data: &Trajectories, mode: Mode) -> (MinMax, MinMax) {
-    let rows: Vec<[f64; INPUTS]> = match mode {
-        Mode::OneToMany => data.inputs.clone(),
-        Mode::SequenceToSequence => (0..data.len()).flat_map(|i| step_inputs(data, i, mode)).collect(),
+    let inputs = match mode {
+        Mode::OneToMany => MinMax::fit(&data.inputs),
+        Mode::SequenceToSequence => MinMax::fit((0..data.len()).flat_map(|i| step_inputs(data, i, mode))),
     };
-    let inputs = MinMax::fit(rows.iter().map(|row| row.as_slice()));
-    let outputs = MinMax::fit(data.targets.iter().flat_map(|points| points.iter().map(|p| p.as_slice())));
+    let outputs = MinMax::fit(data.targets.iter().flatten());
     (inputs, outputs)
 }
 

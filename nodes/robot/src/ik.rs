@@ -39,7 +39,7 @@ pub fn solve(
     let mut best: Option<(ArmAngles, f64)> = None;
     let limits = pepper.limits(arm);
     for start in std::iter::once(*seed).chain(spread_seeds(arm)).chain(covering_seeds(limits)) {
-        let (angles, residual) = descend(pepper, arm, tool, torso_from_target, start);
+        let (angles, residual) = descend(pepper, arm, tool, torso_from_target, start, None);
         if residual < TOLERANCE_M {
             return Ok(angles);
         }
@@ -66,7 +66,7 @@ pub fn solve_near(
     let limits = pepper.limits(arm);
     let starts = std::iter::once(*preferred).chain(spread_seeds(arm)).chain(covering_seeds(limits));
     let reached = starts
-        .map(|start| descend_near(pepper, arm, tool, torso_from_target, start, preferred))
+        .map(|start| descend(pepper, arm, tool, torso_from_target, start, Some(preferred)))
         .filter(|(_, residual)| *residual < TOLERANCE_M)
         .map(|(angles, _)| angles);
     let nearest = reached.min_by(|a, b| posture_cost(a, preferred).total_cmp(&posture_cost(b, preferred)));
@@ -78,35 +78,6 @@ pub fn solve_near(
 
 fn posture_cost(angles: &ArmAngles, preferred: &ArmAngles) -> f64 {
     angles.iter().zip(preferred).map(|(a, p)| (a - p).powi(2)).sum()
-}
-
-/// Null-space gain: the fraction of the posture error corrected per step.
-const POSTURE_GAIN: f64 = 0.05;
-
-fn descend_near(
-    pepper: &Pepper,
-    arm: Arm,
-    tool: ToolPoint,
-    target: &Point3<f64>,
-    start: ArmAngles,
-    preferred: &ArmAngles,
-) -> (ArmAngles, f64) {
-    let limits = pepper.limits(arm);
-    let mut angles = clamp(arm, &limits, start);
-    for _ in 0..MAX_ITERATIONS {
-        let error = target - pepper.torso_from_hand(arm, &angles, tool);
-        let jacobian = jacobian(pepper, arm, tool, &angles);
-        let damped = jacobian * jacobian.transpose() + Matrix3::identity() * DAMPING * DAMPING;
-        let Some(inverse) = damped.try_inverse() else { break };
-        let pseudo_inverse = jacobian.transpose() * inverse;
-        let null_space = SMatrix::<f64, ARM_JOINTS, ARM_JOINTS>::identity() - pseudo_inverse * jacobian;
-        let towards: SVector<f64, ARM_JOINTS> = SVector::from_fn(|i, _| preferred[i] - angles[i]);
-        let step = pseudo_inverse * error + null_space * towards * POSTURE_GAIN;
-        let next: ArmAngles = std::array::from_fn(|i| angles[i] + step[i]);
-        angles = clamp(arm, &limits, next);
-    }
-    let residual = (target - pepper.torso_from_hand(arm, &angles, tool)).norm();
-    (angles, residual)
 }
 
 /// Postures spread over the workspace in front of the robot.
@@ -134,24 +105,36 @@ fn covering_seeds(limits: [(f64, f64); ARM_JOINTS]) -> impl Iterator<Item = ArmA
     })
 }
 
+/// Null-space gain: the fraction of the posture error corrected per step.
+const POSTURE_GAIN: f64 = 0.05;
+
+/// Damped least squares from `start`; with a `posture`, each step also moves towards it within the
+/// Jacobian's null space (so it runs all iterations rather than stopping on reaching the target).
 fn descend(
     pepper: &Pepper,
     arm: Arm,
     tool: ToolPoint,
     target: &Point3<f64>,
     start: ArmAngles,
+    posture: Option<&ArmAngles>,
 ) -> (ArmAngles, f64) {
     let limits = pepper.limits(arm);
     let mut angles = clamp(arm, &limits, start);
     for _ in 0..MAX_ITERATIONS {
         let error = target - pepper.torso_from_hand(arm, &angles, tool);
-        if error.norm() < TOLERANCE_M * 0.1 {
+        if posture.is_none() && error.norm() < TOLERANCE_M * 0.1 {
             break;
         }
         let jacobian = jacobian(pepper, arm, tool, &angles);
         let damped = jacobian * jacobian.transpose() + Matrix3::identity() * DAMPING * DAMPING;
         let Some(inverse) = damped.try_inverse() else { break };
-        let step = jacobian.transpose() * inverse * error;
+        let pseudo_inverse = jacobian.transpose() * inverse;
+        let mut step = pseudo_inverse * error;
+        if let Some(preferred) = posture {
+            let null_space = SMatrix::<f64, ARM_JOINTS, ARM_JOINTS>::identity() - pseudo_inverse * jacobian;
+            let towards: SVector<f64, ARM_JOINTS> = SVector::from_fn(|i, _| preferred[i] - angles[i]);
+            step += null_space * towards * POSTURE_GAIN;
+        }
         let next: ArmAngles = std::array::from_fn(|i| angles[i] + step[i]);
         angles = clamp(arm, &limits, next);
     }
