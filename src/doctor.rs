@@ -5,7 +5,7 @@
 use crate::child::{spawn_node, Child};
 use crate::examples::examples;
 use anyhow::{bail, Context as _, Result};
-use graspflow_node::{NodeSpec, PortSpec};
+use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_transport::{
     Backend, Bus, BusConfig, QueuePolicy, RawPublisher, RawSubscriber, ZenohConfig, ZenohMode,
 };

@@ -92,7 +92,7 @@ pub struct RunArgs {
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
-    graspflow_node::logging::init(Some("launch"));
+    graspflow_sdk::logging::init(Some("launch"));
     let mut graph = load(&args.file, &args.overrides)?;
     if let Some((file, topics)) = &args.record {
         graph = crate::record_cmds::with_recorder(graph, file, topics)?;

@@ -2,7 +2,7 @@
 //! Each is its own OS process when a pipeline runs; bundling them in one executable means
 //! `cargo run` and `cargo install` always bring every node a pipeline can name.
 
-use graspflow_node::ProgramInfo;
+use graspflow_sdk::ProgramInfo;
 use std::process::ExitCode;
 
 #[derive(Debug)]
@@ -14,7 +14,7 @@ pub struct Program {
 /// A built-in program: its declaration and the function its process runs.
 macro_rules! program {
     ($info:path, $run:path) => {
-        Program { info: $info, run: |args| graspflow_node::run(args, $run) }
+        Program { info: $info, run: |args| graspflow_sdk::run(args, $run) }
     };
 }
 
@@ -30,7 +30,7 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_executor::node::PROGRAM, graspflow_executor::node::run),
     program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),
     program!(graspflow_trials::node::PROGRAM, graspflow_trials::node::run),
-    program!(graspflow_recording::node::PROGRAM, graspflow_recording::node::run),
+    program!(graspflow_recorder::PROGRAM, graspflow_recorder::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

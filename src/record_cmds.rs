@@ -3,8 +3,8 @@
 
 use anyhow::{bail, Context as _, Result};
 use graspflow_launch::{Executable, Graph, GraphNode, OnExit, Restart, RestartPolicy, RunOptions};
-use graspflow_node::PortSpec;
 use graspflow_recording::{Info, Recording, RecordingWriter, ReplayTopic};
+use graspflow_sdk::PortSpec;
 use graspflow_transport::{Backend, Bus, BusConfig, QueuePolicy, TopicConfig, ZenohMode};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -160,7 +160,7 @@ fn chosen_topics(graph: &Graph, topics: &[String]) -> Result<Vec<String>> {
 pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Option<f64>) -> Result<()> {
     let chosen = chosen_topics(graph, topics)?;
     let bus = client_bus(graph, "record");
-    let stop = graspflow_node::stop_on_signals()?;
+    let stop = graspflow_sdk::stop_on_signals()?;
     wait_for_rendezvous(&bus, &stop);
     let mut subscribers = Vec::new();
     for name in &chosen {
@@ -279,7 +279,7 @@ fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
 }
 
 pub fn replay(args: &ReplayArgs) -> Result<()> {
-    graspflow_node::logging::init(Some("replay"));
+    graspflow_sdk::logging::init(Some("replay"));
     let recording = Recording::open(&args.recording)?;
     for damage in &recording.damage {
         eprintln!("warning: {}: {damage}", args.recording.display());

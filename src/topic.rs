@@ -100,7 +100,7 @@ fn tap(
 ) -> Result<()> {
     let bus = target.bus()?;
     let mut subscribers = target.subscribe(&bus, topic)?;
-    let stop = graspflow_node::stop_on_signals()?;
+    let stop = graspflow_sdk::stop_on_signals()?;
     let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
     // Watching two backends, wait briefly on each in turn, so a sample is timed when it comes.
     let wait = if subscribers.len() > 1 { Duration::from_millis(1) } else { POLL };

@@ -1,7 +1,6 @@
 //! The `pepper_sim` node as its own process: frames arrive over iceoryx2, joint states over zenoh,
 //! a trial requested and a demonstrated pose commanded ends in a successful grasp result.
 
-use graspflow_node::{NodeSpec, PortSpec};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
@@ -9,6 +8,7 @@ use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult};
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::Renderer;

@@ -2,11 +2,11 @@
 
 use crate::convert::{to_rgb8, Layout, RawFrame};
 use crate::folder::{FileError, FolderSource};
-use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

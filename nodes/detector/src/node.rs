@@ -1,10 +1,10 @@
 //! The `marker_detector` node program (ports and parameters in the crate docs).
 
 use crate::{to_message, BlobChoice, DetectorConfig, ImageView, MarkerDetector, RustDetector};
-use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_schemas::graspflow_msgs::MarkerDetection;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::Message;
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "marker_detector",

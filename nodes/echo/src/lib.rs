@@ -9,8 +9,8 @@
 //!
 //! A sample that does not decode is logged and skipped; it is never relayed.
 
-use graspflow_node::{Context, NodeError, NodeSpec, ParamInfo, ParamKind, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_schemas::{with_message_type, DecodeError, EncodeError, Message};
+use graspflow_sdk::{Context, NodeError, NodeSpec, ParamInfo, ParamKind, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_transport::{RawPublisher, RawSubscriber};
 use std::sync::atomic::{AtomicU64, Ordering};
 

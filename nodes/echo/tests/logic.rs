@@ -1,10 +1,10 @@
 //! The echo node's logic, without any transport.
 
 use graspflow_echo::{paired_ports, reencode, EchoError};
-use graspflow_node::{NodeSpec, PortSpec};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_transport::Backend;
 
 fn port(msg_type: &str) -> PortSpec {

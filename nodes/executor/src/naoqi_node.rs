@@ -4,12 +4,12 @@
 //! `naoqi_sidecar` (`127.0.0.1:7460`), `rate_hz` (50), `urdf` (the committed Pepper, for the names).
 
 use crate::naoqi::NaoqiSidecar;
-use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 

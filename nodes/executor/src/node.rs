@@ -2,13 +2,13 @@
 
 use crate::naoqi::NaoqiSidecar;
 use crate::{ArmLimits, Executor, ExecutorConfig, Output, ValidationConfig};
-use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::graspflow_msgs::{ExecutionStatus, GraspRequest};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Bool;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
+use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

@@ -2,12 +2,12 @@
 
 use crate::Generator;
 use graspflow_learn::store::default_model_dir;
-use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
+use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use std::path::PathBuf;
 use std::time::Duration;
 

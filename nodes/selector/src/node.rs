@@ -3,10 +3,10 @@
 use crate::{Selector, SelectorConfig, Skip};
 use graspflow_learn::store::{default_model_dir, svm_path};
 use graspflow_learn::svm::ArmSelector;
-use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_schemas::graspflow_msgs::{ArmChoice, MarkerDetection};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::Message;
+use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use std::path::PathBuf;
 use std::time::Duration;
 

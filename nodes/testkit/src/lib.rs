@@ -8,10 +8,10 @@
 //! **`sink`**: subscribes to input `in` (`std_msgs/msg/Header`), counts what arrives and logs
 //! a summary (received, lost, bad) every `report_secs` (default 1) and when it stops.
 
-use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
 use graspflow_transport::SubscriberStats;
 use std::time::{Duration, Instant};
 

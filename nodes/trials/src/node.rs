@@ -1,7 +1,6 @@
 //! The `trials` node program (ports and parameters in the crate docs).
 
 use crate::{plan_trials, Outcome, PlacementMode, Tally, TrialSetup};
-use graspflow_node::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_robot::{default_urdf, Arm, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
@@ -10,6 +9,7 @@ use graspflow_schemas::graspflow_msgs::{
 };
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
+use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

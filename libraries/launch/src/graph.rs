@@ -2,7 +2,7 @@
 //! `graph` command work from this, never from the raw file.
 
 use crate::raw::{OnExit, RestartPolicy};
-use graspflow_node::{NodeSpec, PortSpec};
+use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_transport::{Backend, BusConfig};
 use std::collections::BTreeMap;
 use std::path::PathBuf;

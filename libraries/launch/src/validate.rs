@@ -3,7 +3,7 @@
 use crate::diagnostic::Diagnostic;
 use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue};
-use graspflow_node::{PortSpec, Ports, ProgramInfo};
+use graspflow_sdk::{PortSpec, Ports, ProgramInfo};
 use graspflow_transport::{default_max_payload_bytes, QueuePolicy};
 use serde_saphyr::{Location, Spanned};
 use std::collections::{BTreeMap, HashSet};

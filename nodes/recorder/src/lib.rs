@@ -1,8 +1,12 @@
 //! The `recorder` node program: every input into one MCAP file (`graspflow run --record` adds
-//! one to the graph; a pipeline can also declare it).
+//! one to the graph; a pipeline can also declare it). It subscribes to every input it is given, of
+//! any type and on either backend, and publishes nothing. Parameters: `output` (the file, required),
+//! `flush_secs` (end a zstd chunk at least this often, 1.0) and `metadata` (string pairs written to
+//! the file's `graspflow` metadata record). The file format, reading and replay live in
+//! `graspflow-recording`; this crate only wires a node's ports into its writer.
 
-use crate::{record, RecordingWriter};
-use graspflow_node::{Context, NodeError, ParamInfo, ParamKind, Ports, ProgramInfo};
+use graspflow_recording::{record, RecordingWriter};
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, Ports, ProgramInfo};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Duration;

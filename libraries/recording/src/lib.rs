@@ -14,16 +14,13 @@
 //!   (each input only after the outputs recorded before it came back); [`compare`]: the replayed
 //!   outputs against the recorded ones, message by message.
 //!
-//! The `recorder` node program ([`node`]) records its inputs; it subscribes to every input it
-//! is given, of any type, publishes nothing, and takes `output` (the file, required),
-//! `flush_secs` (1.0) and `metadata` (string pairs written to the file's `graspflow` record).
+//! The `recorder` node program that records a graph's topics lives in `nodes/recorder/`.
 //!
 //! Log time is when the recorder received a message (nanoseconds since the Unix epoch); publish
 //! time is the message's `header.stamp` for types that start with a header, else the log time.
 
 mod compare;
 mod info;
-pub mod node;
 mod reader;
 mod record;
 mod replay;

@@ -23,7 +23,7 @@ pub use supervise::{
     run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason, DEFAULT_RENDEZVOUS,
 };
 
-use graspflow_node::ProgramInfo;
+use graspflow_sdk::ProgramInfo;
 use std::path::Path;
 
 /// Reads and validates a pipeline file, with `overrides` (`node.param=value`) applied.

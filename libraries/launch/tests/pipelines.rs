@@ -2,7 +2,7 @@
 //! (and `line:column`) its first line announces after `# expect: `.
 
 use graspflow_launch::{load, Executable, RestartPolicy};
-use graspflow_node::ProgramInfo;
+use graspflow_sdk::ProgramInfo;
 use std::path::{Path, PathBuf};
 
 fn catalog() -> Vec<ProgramInfo> {
