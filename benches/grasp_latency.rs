@@ -8,7 +8,7 @@ use graspflow_detector::{to_message, ImageView, MarkerDetector, RustDetector};
 use graspflow_generator::Generator;
 use graspflow_learn::store::{default_model_dir, svm_path};
 use graspflow_learn::svm::ArmSelector;
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
@@ -45,7 +45,7 @@ fn frames(pepper: &Pepper, count: usize) -> Result<Vec<(Image, JointState)>> {
 
 /// Detector, selector and generator called one after the other on each frame: no transport.
 fn in_process(frames: &[(Image, JointState)]) -> Result<Vec<f64>> {
-    let model = default_model_dir();
+    let model = default_model_dir()?;
     let mut detector = RustDetector::new(Default::default());
     let mut selector = Selector::new(ArmSelector::load(&svm_path(&model))?, SelectorConfig::default());
     let mut generator = Generator::load(&model, 2.5)?;
@@ -81,7 +81,7 @@ fn pipeline(trials: usize) -> Result<serde_json::Value> {
 
 fn main() -> Result<()> {
     let (trials, count) = (arg("--trials", 10), arg("--frames", 300));
-    let pepper = Pepper::load(&default_urdf())?;
+    let pepper = Pepper::load_default()?;
     let floor = in_process(&frames(&pepper, count)?)?;
     let report = pipeline(trials)?;
     println!("| path                                  | samples | p50 ms | p99 ms |");

@@ -8,7 +8,7 @@ mod common;
 use anyhow::{Context, Result};
 use common::arg;
 use graspflow_recording::{Recording, RecordingWriter};
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::std_msgs::Header;
@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 /// Encoded 320x240 rgb8 frames as the simulated camera renders them (noise included: it is what
 /// limits compression).
 fn frames(count: usize) -> Result<Vec<Vec<u8>>> {
-    let pepper = Pepper::load(&default_urdf())?;
+    let pepper = Pepper::load_default()?;
     let renderer = Renderer::new(pepper, Intrinsics::default());
     // The simulator's defaults (`noise_std` 2, as `pepper_sim` renders), each frame its own noise.
     let lighting = Lighting { gain: 1.0, noise_std: 2.0 };

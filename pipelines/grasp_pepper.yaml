@@ -4,9 +4,9 @@
 #        python3 nodes/executor/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
 #   2. graspflow run pipelines/grasp_pepper.yaml        (built with --features opencv for the camera)
 #   3. Put the cube down, then ask for one grasp:
-#        graspflow topic pub /grasp_request graspflow_msgs/msg/GraspRequest '{}' --prefix grasp-pepper
+#        graspflow topic pub /grasp_request graspflow_msgs/msg/GraspRequest '{}'
 #      and stop any motion at once with:
-#        graspflow topic pub /estop std_msgs/msg/Bool '{"data": true}' --prefix grasp-pepper
+#        graspflow topic pub /estop std_msgs/msg/Bool '{"data": true}'
 #
 # The camera here is a V4L2 device (`device: 0`); for Pepper's own bottom camera, stream it to the
 # host as a video device or point `source: video` at a stream URL OpenCV can open.

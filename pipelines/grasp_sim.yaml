@@ -4,7 +4,7 @@
 # memory, everything else over zenoh.
 #
 #   graspflow run pipelines/grasp_sim.yaml [--json] [--set trials.count=100 --set trials.seed=7]
-#   graspflow topic echo /trajectory --prefix grasp-sim     (from another terminal)
+#   graspflow topic echo /trajectory     (from another terminal)
 name: grasp-sim
 bus:
   prefix: grasp-sim

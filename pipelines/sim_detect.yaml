@@ -1,5 +1,5 @@
 # Simulator -> camera -> red-marker detector. Frames travel over iceoryx2 shared memory, detections
-# over zenoh: `graspflow topic echo /marker --prefix sim-detect` shows (Cx, Cy) for every frame.
+# over zenoh: `graspflow topic echo /marker` shows (Cx, Cy) for every frame.
 name: sim-detect
 bus:
   prefix: sim-detect

@@ -25,7 +25,24 @@ pub struct TypeReport {
     pub round_trip_max_us: f64,
 }
 
-pub fn run(rounds: usize, json: bool) -> Result<()> {
+/// Check the bus on this machine: every message type through a node process, both backends.
+#[derive(clap::Args, Debug)]
+pub struct DoctorArgs {
+    /// Round trips timed per message type and backend.
+    #[arg(long, default_value_t = 200)]
+    rounds: usize,
+    /// Print one JSON array instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl DoctorArgs {
+    pub fn run(self) -> Result<()> {
+        run(self.rounds, self.json)
+    }
+}
+
+fn run(rounds: usize, json: bool) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("graspflow-doctor-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let outcome = [Backend::Zenoh, Backend::Iceoryx2]

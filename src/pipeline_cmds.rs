@@ -1,40 +1,86 @@
-//! `graspflow validate`, `graph`, `schema` and `run`: the pipeline commands.
+//! `graspflow run`, `validate` and `graph`: the pipeline commands.
 
-use crate::programs;
+use crate::{builtin, programs};
 use anyhow::{bail, Result};
-use graspflow_launch::{Executable, Graph, RunOptions, StopReason};
+use graspflow_launch::{Graph, RunOptions, StopReason};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+/// A pipeline file, or the name of a pipeline built into the binary (`graspflow pipelines`).
 pub fn load(file: &Path, overrides: &[String]) -> Result<Graph> {
-    Ok(graspflow_launch::load(file, overrides, &programs::catalog())?)
+    let catalog = programs::catalog();
+    if !file.exists() {
+        if let Some(builtin) = builtin::find(file) {
+            return Ok(graspflow_launch::load_text(&builtin.label(), builtin.text, overrides, &catalog)?);
+        }
+        if let Some(builtin) = file.file_name().and_then(|name| builtin::find(Path::new(name))) {
+            bail!(
+                "{}: no such file; {:?} is also a pipeline built into graspflow: `graspflow run {}`",
+                file.display(),
+                builtin.name,
+                builtin.name
+            );
+        }
+    }
+    Ok(graspflow_launch::load(file, overrides, &catalog)?)
 }
 
-pub fn validate(file: &Path, overrides: &[String]) -> Result<()> {
-    let graph = load(file, overrides)?;
-    let external = graph.topics.values().filter(|t| t.publisher.is_none()).count();
-    println!(
-        "{}: ok: pipeline {:?}, {} nodes, {} topics ({external} external)",
-        file.display(),
-        graph.name,
-        graph.nodes.len(),
-        graph.topics.len()
-    );
-    Ok(())
+/// Check a pipeline file: exit 0 with a summary, or 1 with every error as file:line:column.
+#[derive(clap::Args, Debug)]
+pub struct ValidateArgs {
+    /// A pipeline file, or the name of a built-in pipeline.
+    pipeline: PathBuf,
+    /// Override a parameter: `node.param=value`.
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    overrides: Vec<String>,
 }
 
-fn program_of(exec: &Executable) -> String {
-    match exec {
-        Executable::Builtin(program) => program.clone(),
-        Executable::Path(path) => path.display().to_string(),
+impl ValidateArgs {
+    pub fn run(self) -> Result<()> {
+        let graph = load(&self.pipeline, &self.overrides)?;
+        let external = graph.topics.values().filter(|t| t.publisher.is_none()).count();
+        println!(
+            "{}: ok: pipeline {:?}, {} nodes, {} topics ({external} external)",
+            graph.file.display(),
+            graph.name,
+            graph.nodes.len(),
+            graph.topics.len()
+        );
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum GraphFormat {
+    Mermaid,
+    Dot,
+}
+
+/// Print the graph of a pipeline with its topics and types.
+#[derive(clap::Args, Debug)]
+pub struct GraphArgs {
+    /// A pipeline file, or the name of a built-in pipeline.
+    pipeline: PathBuf,
+    #[arg(long, value_enum, default_value_t = GraphFormat::Mermaid)]
+    format: GraphFormat,
+}
+
+impl GraphArgs {
+    pub fn run(self) -> Result<()> {
+        let graph = load(&self.pipeline, &[])?;
+        match self.format {
+            GraphFormat::Mermaid => print!("{}", mermaid(&graph)),
+            GraphFormat::Dot => print!("{}", dot(&graph)),
+        }
+        Ok(())
     }
 }
 
 pub fn mermaid(graph: &Graph) -> String {
     let mut out = String::from("flowchart LR\n");
     for node in &graph.nodes {
-        let _ = writeln!(out, "  {}[\"{} ({})\"]", node.id, node.id, program_of(&node.executable));
+        let _ = writeln!(out, "  {}[\"{} ({})\"]", node.id, node.id, node.executable);
     }
     for (i, topic) in graph.topics.values().enumerate() {
         let from = topic.publisher.clone().unwrap_or_else(|| format!("external{i}"));
@@ -55,13 +101,8 @@ pub fn mermaid(graph: &Graph) -> String {
 pub fn dot(graph: &Graph) -> String {
     let mut out = format!("digraph \"{}\" {{\n  rankdir=LR;\n", graph.name);
     for node in &graph.nodes {
-        let _ = writeln!(
-            out,
-            "  \"{}\" [shape=box, label=\"{}\\n({})\"];",
-            node.id,
-            node.id,
-            program_of(&node.executable)
-        );
+        let _ =
+            writeln!(out, "  \"{}\" [shape=box, label=\"{}\\n({})\"];", node.id, node.id, node.executable);
     }
     for topic in graph.topics.values() {
         let from = topic.publisher.clone().unwrap_or_else(|| format!("outside:{}", topic.name));
@@ -77,51 +118,90 @@ pub fn dot(graph: &Graph) -> String {
     out
 }
 
-#[derive(Debug)]
+/// Run a pipeline: every node its own process, supervised.
+#[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    pub file: PathBuf,
-    pub overrides: Vec<String>,
-    pub duration_secs: Option<f64>,
-    pub host: Option<String>,
-    pub run_root: PathBuf,
-    pub grace_secs: f64,
-    /// Print the nodes' reports as one JSON object on the last line of standard output.
-    pub json: bool,
-    /// Record to this file: these topics, or all when none are named.
-    pub record: Option<(PathBuf, Vec<String>)>,
+    /// A pipeline file, or the name of a built-in pipeline (`graspflow pipelines` lists them).
+    pipeline: PathBuf,
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    overrides: Vec<String>,
+    /// Stop after this many seconds.
+    #[arg(long = "for", value_name = "SECONDS")]
+    duration_secs: Option<f64>,
+    /// Start only the nodes assigned to this host.
+    #[arg(long)]
+    host: Option<String>,
+    /// Where the rendezvous listens, instead of `bus.zenoh.listen` (default: a free loopback port).
+    #[arg(long, value_name = "ENDPOINT")]
+    listen: Option<String>,
+    /// Folder under which each run keeps its node specs and logs.
+    #[arg(long, default_value = "runs")]
+    run_dir: PathBuf,
+    /// Seconds between SIGTERM and SIGKILL when stopping nodes.
+    #[arg(long, default_value_t = 5.0)]
+    grace: f64,
+    /// End with the nodes' reports as one JSON object on the last line of standard output.
+    #[arg(long)]
+    json: bool,
+    /// Record the graph's topics to this MCAP file (a `recorder` node is added).
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
+    /// With --record: only these topics.
+    #[arg(long, value_delimiter = ',', requires = "record")]
+    record_topics: Vec<String>,
 }
 
-pub fn run(args: RunArgs) -> Result<()> {
-    graspflow_sdk::logging::init(Some("launch"));
-    let mut graph = load(&args.file, &args.overrides)?;
-    if let Some((file, topics)) = &args.record {
-        graph = crate::record_cmds::with_recorder(graph, file, topics)?;
+impl RunArgs {
+    pub fn run(self) -> Result<()> {
+        graspflow_sdk::logging::init(Some("launch"));
+        let mut graph = load(&self.pipeline, &self.overrides)?;
+        if let Some(listen) = &self.listen {
+            graph.bus.zenoh.listen = vec![listen.clone()];
+        }
+        if let Some(file) = &self.record {
+            graph = crate::record_cmds::with_recorder(graph, file, &self.record_topics)?;
+        }
+        let summary = graspflow_launch::run(&graph, &self.options(&graph)?)?;
+        print_summary(&graph, &summary);
+        print_reports(&summary.reports, self.json);
+        if let StopReason::NodeFailed { id, status } = summary.reason {
+            bail!(
+                "node {id} failed ({status}) and may not be restarted again; see {}",
+                summary.run_dir.join(format!("{id}.log")).display()
+            );
+        }
+        Ok(())
     }
-    let stamp =
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs();
-    let options = RunOptions {
-        graspflow: std::env::current_exe()?,
-        run_dir: args.run_root.join(format!("{}-{stamp}", graph.name)),
-        duration: args.duration_secs.map(Duration::from_secs_f64),
-        host: args.host,
-        grace: Duration::from_secs_f64(args.grace_secs),
-        linger: Duration::from_secs(1),
-    };
-    let summary = graspflow_launch::run(&graph, &options)?;
+
+    fn options(&self, graph: &Graph) -> Result<RunOptions> {
+        let stamp =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs();
+        Ok(RunOptions {
+            graspflow: std::env::current_exe()?,
+            run_dir: self.run_dir.join(format!("{}-{stamp}", graph.name)),
+            duration: self.duration_secs.map(|secs| seconds("--for", secs)).transpose()?,
+            host: self.host.clone(),
+            grace: seconds("--grace", self.grace)?,
+            linger: Duration::from_secs(1),
+            overrides: self.overrides.clone(),
+            registry: graspflow_launch::registry_dir(),
+        })
+    }
+}
+
+/// A flag's seconds as a duration; a negative or non-finite value is an error naming the flag.
+pub fn seconds(flag: &str, secs: f64) -> Result<Duration> {
+    Duration::try_from_secs_f64(secs)
+        .map_err(|_| anyhow::anyhow!("{flag} must be a number of seconds, 0 or more, not {secs}"))
+}
+
+fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
     println!("run {:?} ended: {}", graph.name, describe(&summary.reason));
     println!("  {:<16} {:>6}  last exit", "node", "starts");
     for node in &summary.nodes {
         println!("  {:<16} {:>6}  {}", node.id, node.starts, node.last_exit.as_deref().unwrap_or("-"));
     }
     println!("  logs and specs: {}", summary.run_dir.display());
-    print_reports(&summary.reports, args.json);
-    if let StopReason::NodeFailed { id, status } = summary.reason {
-        bail!(
-            "node {id} failed ({status}) and may not be restarted again; see {}",
-            summary.run_dir.join(format!("{id}.log")).display()
-        );
-    }
-    Ok(())
 }
 
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself

@@ -1,29 +1,71 @@
-//! `graspflow record`, `replay`, `mcap info` and `mcap recover`, and the recorder that
-//! `graspflow run --record` adds to a graph.
+//! `graspflow record`, `mcap info` and `mcap recover`, and the recorder that `graspflow run
+//! --record` adds to a graph.
 
+use crate::running::Target;
 use anyhow::{bail, Context as _, Result};
-use graspflow_launch::{Executable, Graph, GraphNode, OnExit, Restart, RestartPolicy, RunOptions};
-use graspflow_recording::{Info, Recording, RecordingWriter, ReplayTopic};
+use graspflow_launch::{Executable, Graph, GraphNode, OnExit, Restart, RestartPolicy};
+use graspflow_recording::{Info, Recording, RecordingWriter};
 use graspflow_sdk::PortSpec;
-use graspflow_transport::{Backend, Bus, BusConfig, QueuePolicy, TopicConfig, ZenohMode};
-use std::collections::{BTreeMap, BTreeSet};
+use graspflow_transport::{Backend, Bus, QueuePolicy, TopicConfig};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-/// A client of a running graph's bus (its prefix, iceoryx2 settings and zenoh rendezvous).
-pub fn client_bus(graph: &Graph, name: &str) -> Bus {
-    let mut config = BusConfig { prefix: graph.bus.prefix.clone(), ..Default::default() };
-    config.iceoryx2 = graph.bus.iceoryx2.clone();
-    config.zenoh.mode = ZenohMode::Client;
-    config.zenoh.connect = if graph.bus.zenoh.listen.is_empty() {
-        vec![graspflow_launch::DEFAULT_RENDEZVOUS.to_string()]
-    } else {
-        graph.bus.zenoh.listen.clone()
-    };
-    config.zenoh.multicast_scouting = false;
-    Bus::new(format!("{name}-{}", std::process::id()), config)
+/// Record the topics of a running pipeline to an MCAP file (all unless some are named).
+#[derive(clap::Args, Debug)]
+pub struct RecordArgs {
+    #[command(flatten)]
+    target: Target,
+    #[arg(short, long, value_name = "FILE.mcap")]
+    output: PathBuf,
+    topics: Vec<String>,
+    /// Stop after this many seconds (else at Ctrl-C).
+    #[arg(long = "for", value_name = "SECONDS")]
+    duration_secs: Option<f64>,
+}
+
+impl RecordArgs {
+    pub fn run(self) -> Result<()> {
+        let found = self.target.resolve_waiting(Duration::from_secs(20))?;
+        let graph = match &found.running {
+            Some(running) => crate::pipeline_cmds::load(&running.file, &running.overrides)
+                .with_context(|| format!("loading the running pipeline {:?} again", running.name))?,
+            None => match self.target.pipeline_file() {
+                Some(file) => crate::pipeline_cmds::load(file, &[])?,
+                None => bail!(
+                    "with --connect, name the pipeline's file with --pipeline FILE: its topics and types"
+                ),
+            },
+        };
+        let duration =
+            self.duration_secs.map(|secs| crate::pipeline_cmds::seconds("--for", secs)).transpose()?;
+        record(&graph, &found.bus("record"), &self.output, &self.topics, duration)
+    }
+}
+
+/// Look into MCAP recordings.
+#[derive(clap::Subcommand, Debug)]
+pub enum McapCommand {
+    /// Topics, types, message counts, time range, metadata, and whether the file is complete.
+    Info {
+        file: PathBuf,
+        /// One JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write what can be read of a damaged recording to a new, complete file.
+    Recover { input: PathBuf, output: PathBuf },
+}
+
+impl McapCommand {
+    pub fn run(self) -> Result<()> {
+        match self {
+            Self::Info { file, json } => info(&file, json),
+            Self::Recover { input, output } => recover(&input, &output),
+        }
+    }
 }
 
 /// The file's `graspflow` metadata: what produced the recording.
@@ -37,7 +79,9 @@ pub fn metadata(graph: &Graph) -> BTreeMap<String, String> {
     for node in &graph.nodes {
         let model = node.params.get("model").and_then(|v| v.as_str()).map(PathBuf::from);
         let uses_default = matches!(&node.executable, Executable::Builtin(p) if p == "arm_selector" || p == "trajectory_generator");
-        if let Some(model) = model.or_else(|| uses_default.then(graspflow_learn::store::default_model_dir)) {
+        if let Some(model) = model
+            .or_else(|| uses_default.then(graspflow_learn::store::default_model_dir).and_then(Result::ok))
+        {
             entries.insert(format!("model.{}", node.id), describe_model(&model));
         }
     }
@@ -78,7 +122,7 @@ fn port_name(topic: &str) -> String {
     name.trim_matches('_').to_string()
 }
 
-fn queue_for(backend: Backend, graph: &Graph) -> QueuePolicy {
+pub fn queue_for(backend: Backend, graph: &Graph) -> QueuePolicy {
     match backend {
         Backend::Zenoh => QueuePolicy::Queue(1024),
         Backend::Iceoryx2 => QueuePolicy::Queue(graph.bus.iceoryx2.max_queue_depth),
@@ -86,7 +130,7 @@ fn queue_for(backend: Backend, graph: &Graph) -> QueuePolicy {
 }
 
 /// The largest payload each topic's publisher accepts, as its port declares.
-fn max_payloads(graph: &Graph) -> BTreeMap<String, usize> {
+pub fn max_payloads(graph: &Graph) -> BTreeMap<String, usize> {
     graph
         .nodes
         .iter()
@@ -157,11 +201,10 @@ fn chosen_topics(graph: &Graph, topics: &[String]) -> Result<Vec<String>> {
 }
 
 /// `graspflow record`: taps the topics of a running pipeline into `out` until Ctrl-C or `duration`.
-pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Option<f64>) -> Result<()> {
+fn record(graph: &Graph, bus: &Bus, out: &Path, topics: &[String], duration: Option<Duration>) -> Result<()> {
     let chosen = chosen_topics(graph, topics)?;
-    let bus = client_bus(graph, "record");
     let stop = graspflow_sdk::stop_on_signals()?;
-    wait_for_rendezvous(&bus, &stop);
+    wait_for_rendezvous(bus, &stop);
     let mut subscribers = Vec::new();
     for name in &chosen {
         let config = topic_config(graph, name).with_context(|| format!("topic {name}"))?;
@@ -169,10 +212,10 @@ pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Optio
     }
     let mut writer =
         RecordingWriter::create(out, &metadata(graph), graspflow_recording::DEFAULT_FLUSH_EVERY)?;
-    if let Some(secs) = duration_secs {
+    if let Some(duration) = duration {
         let stop = Arc::clone(&stop);
         std::thread::spawn(move || {
-            std::thread::sleep(Duration::from_secs_f64(secs));
+            std::thread::sleep(duration);
             stop.store(true, Ordering::Relaxed);
         });
     }
@@ -183,7 +226,7 @@ pub fn record(graph: &Graph, out: &Path, topics: &[String], duration_secs: Optio
     Ok(())
 }
 
-pub fn info(file: &Path, json: bool) -> Result<()> {
+fn info(file: &Path, json: bool) -> Result<()> {
     let recording = Recording::open(file)?;
     let info = Info::of(&recording);
     if json {
@@ -194,7 +237,7 @@ pub fn info(file: &Path, json: bool) -> Result<()> {
     Ok(())
 }
 
-pub fn recover(input: &Path, output: &Path) -> Result<()> {
+fn recover(input: &Path, output: &Path) -> Result<()> {
     let recording = Recording::open(input)?;
     for damage in &recording.damage {
         println!("{}: {damage}", input.display());
@@ -207,132 +250,8 @@ pub fn recover(input: &Path, output: &Path) -> Result<()> {
     Ok(())
 }
 
-/// What `graspflow replay` does.
-#[derive(Debug)]
-pub struct ReplayArgs {
-    pub recording: PathBuf,
-    pub pipeline: PathBuf,
-    pub overrides: Vec<String>,
-    pub replace: Vec<String>,
-    pub keep: Vec<String>,
-    pub topics: Vec<String>,
-    pub pace: graspflow_recording::Pace,
-    pub check: bool,
-    pub against: Option<PathBuf>,
-    pub output: Option<PathBuf>,
-    pub tolerance: f64,
-    pub run_root: PathBuf,
-    pub json: bool,
-}
-
-/// Which nodes run and which topics the recording feeds and the replay collects.
-struct Plan {
-    graph: Graph,
-    inputs: Vec<ReplayTopic>,
-    outputs: Vec<ReplayTopic>,
-}
-
-fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
-    let mut graph = crate::pipeline_cmds::load(&args.pipeline, &args.overrides)?;
-    let ids: BTreeSet<String> = graph.nodes.iter().map(|n| n.id.clone()).collect();
-    for id in args.replace.iter().chain(&args.keep) {
-        if !ids.contains(id) {
-            bail!("node {id:?} is not in pipeline {}; its nodes: {ids:?}", args.pipeline.display());
-        }
-    }
-    let replaced: BTreeSet<String> = match (args.replace.is_empty(), args.keep.is_empty()) {
-        (false, true) => args.replace.iter().cloned().collect(),
-        (true, false) => ids.iter().filter(|id| !args.keep.contains(id)).cloned().collect(),
-        (true, true) => {
-            bail!("say which nodes the recording stands in for: --replace NODE,... or --keep NODE,...")
-        }
-        (false, false) => bail!("--replace and --keep exclude each other"),
-    };
-    graph.nodes.retain(|n| !replaced.contains(&n.id));
-    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
-    let payloads = max_payloads(&graph);
-    for (name, topic) in &mut graph.topics {
-        topic.subscribers.retain(|s| !replaced.contains(s));
-        let fed = topic.publisher.as_ref().is_none_or(|p| replaced.contains(p));
-        let wanted = args.topics.is_empty() || args.topics.contains(name);
-        let info = graspflow_schemas::type_info(&topic.msg_type)
-            .with_context(|| format!("topic {name}: unknown type {}", topic.msg_type))?;
-        let mut config = TopicConfig::new(name.clone(), topic.backend);
-        if let Some(max) = payloads.get(name) {
-            config.max_payload_bytes = *max;
-        }
-        let entry = ReplayTopic { topic: config, info };
-        if fed && wanted && !topic.subscribers.is_empty() && recording.channel_of(name).is_some() {
-            topic.publisher = None;
-            inputs.push(entry);
-        } else if !fed {
-            outputs.push(entry);
-        }
-    }
-    if inputs.is_empty() {
-        bail!(
-            "the recording holds none of the topics the kept nodes subscribe to (its topics: {:?})",
-            recording.channels.values().map(|c| &c.topic).collect::<Vec<_>>()
-        );
-    }
-    Ok(Plan { graph, inputs, outputs })
-}
-
-pub fn replay(args: &ReplayArgs) -> Result<()> {
-    graspflow_sdk::logging::init(Some("replay"));
-    let recording = Recording::open(&args.recording)?;
-    for damage in &recording.damage {
-        eprintln!("warning: {}: {damage}", args.recording.display());
-    }
-    let plan = plan(args, &recording)?;
-    let names = |topics: &[ReplayTopic]| topics.iter().map(|t| t.topic.name.clone()).collect::<Vec<_>>();
-    eprintln!(
-        "replaying {} into {:?} (nodes {:?}); inputs {:?}, outputs {:?}",
-        args.recording.display(),
-        plan.graph.name,
-        plan.graph.nodes.iter().map(|n| &n.id).collect::<Vec<_>>(),
-        names(&plan.inputs),
-        names(&plan.outputs)
-    );
-    let stop = Arc::new(AtomicBool::new(false));
-    let options = RunOptions {
-        graspflow: std::env::current_exe()?,
-        run_dir: args.run_root.join(format!("{}-replay-{}", plan.graph.name, std::process::id())),
-        duration: None,
-        host: None,
-        grace: Duration::from_secs(5),
-        linger: Duration::from_secs(1),
-    };
-    let graph = plan.graph.clone();
-    let supervisor = {
-        let stop = Arc::clone(&stop);
-        std::thread::spawn(move || {
-            let summary = graspflow_launch::run_until(&graph, &options, Arc::clone(&stop));
-            // A graph that ended (or never started) ends the replay too.
-            stop.store(true, Ordering::Relaxed);
-            summary
-        })
-    };
-    let bus = client_bus(&plan.graph, "replay");
-    wait_for_rendezvous(&bus, &stop);
-    let outcome = graspflow_recording::replay(
-        &bus,
-        &recording,
-        &plan.inputs,
-        &plan.outputs,
-        args.pace,
-        args.check,
-        &stop,
-    );
-    stop.store(true, Ordering::Relaxed);
-    drop(bus);
-    let summary = supervisor.join().map_err(|_| anyhow::anyhow!("the supervisor thread panicked"))??;
-    let outcome = outcome?;
-    report(args, &recording, &plan, &outcome, &summary.run_dir)
-}
-
 /// Until the launcher's zenoh rendezvous accepts this client (it may still be starting).
-fn wait_for_rendezvous(bus: &Bus, stop: &AtomicBool) {
+pub fn wait_for_rendezvous(bus: &Bus, stop: &AtomicBool) {
     let deadline = std::time::Instant::now() + Duration::from_secs(20);
     while bus.list_topics(Duration::from_millis(100)).is_err()
         && !stop.load(Ordering::Relaxed)
@@ -340,90 +259,4 @@ fn wait_for_rendezvous(bus: &Bus, stop: &AtomicBool) {
     {
         std::thread::sleep(Duration::from_millis(50));
     }
-}
-
-fn report(
-    args: &ReplayArgs,
-    recording: &Recording,
-    plan: &Plan,
-    outcome: &graspflow_recording::ReplayOutcome,
-    run_dir: &Path,
-) -> Result<()> {
-    println!(
-        "sent {} recorded messages; {} outputs came back (node logs: {})",
-        outcome.sent,
-        outcome.outputs.len(),
-        run_dir.display()
-    );
-    for timeout in &outcome.timeouts {
-        println!("  no replayed output for recorded {timeout} within the lockstep timeout");
-    }
-    if let Some(out) = &args.output {
-        let mut writer = RecordingWriter::create(out, &metadata(&plan.graph), Duration::MAX)?;
-        for m in &outcome.outputs {
-            writer.write(&m.topic, m.info, 0, m.log_time_nanos, &m.data)?;
-        }
-        println!("outputs written to {} ({} messages)", out.display(), writer.finish()?);
-    }
-    let mut summary = serde_json::json!({
-        "sent": outcome.sent,
-        "outputs": outcome.outputs.len(),
-        "timeouts": outcome.timeouts.len(),
-    });
-    let differences = if args.check { check(args, recording, plan, outcome, &mut summary)? } else { 0 };
-    if args.json {
-        println!("{summary}");
-    }
-    if differences > 0 {
-        bail!("{differences} differences between the replayed and the recorded outputs");
-    }
-    Ok(())
-}
-
-fn check(
-    args: &ReplayArgs,
-    recording: &Recording,
-    plan: &Plan,
-    outcome: &graspflow_recording::ReplayOutcome,
-    summary: &mut serde_json::Value,
-) -> Result<usize> {
-    let expected = match &args.against {
-        None => graspflow_recording::expected_outputs(recording, &plan.inputs, &plan.outputs, true),
-        Some(other) => all_messages(&Recording::open(other)?, &plan.outputs),
-    };
-    let compared: BTreeSet<&str> = expected.iter().map(|m| m.topic.as_str()).collect();
-    let actual: Vec<_> =
-        outcome.outputs.iter().filter(|m| compared.contains(m.topic.as_str())).cloned().collect();
-    let differences = graspflow_recording::compare(&expected, &actual, args.tolerance);
-    let against = args.against.as_deref().unwrap_or(&args.recording).display().to_string();
-    if differences.is_empty() {
-        println!("check: {} outputs on {:?} identical to {against}", expected.len(), compared);
-    } else {
-        println!("check: {} differences from {against}; the first:", differences.len());
-        for difference in differences.iter().take(10) {
-            println!("  {difference}");
-        }
-    }
-    summary["compared"] = expected.len().into();
-    summary["differences"] = differences.len().into();
-    summary["first_differences"] = differences.iter().take(10).map(ToString::to_string).collect();
-    Ok(differences.len())
-}
-
-/// Every message of `recording` on the topics of `outputs`, in file order.
-fn all_messages(recording: &Recording, outputs: &[ReplayTopic]) -> Vec<graspflow_recording::Replayed> {
-    recording
-        .messages
-        .iter()
-        .filter_map(|m| {
-            let topic = recording.topic_of(m)?;
-            let output = outputs.iter().find(|o| o.topic.name == topic)?;
-            Some(graspflow_recording::Replayed {
-                topic: topic.to_string(),
-                info: output.info,
-                log_time_nanos: m.log_time_nanos,
-                data: m.data.clone(),
-            })
-        })
-        .collect()
 }

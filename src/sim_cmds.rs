@@ -1,12 +1,49 @@
 //! `graspflow sim`: look at the simulated world without running a graph.
 
 use anyhow::{bail, Context as _, Result};
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{views_per_position, Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Frame, Lighting, Renderer};
 use graspflow_sim::scene::{marked_positions, Placement};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Look at the simulated Pepper without running a graph.
+#[derive(clap::Subcommand, Debug)]
+pub enum SimCommand {
+    /// Render one bottom-camera frame of the simulated scene to a PNG.
+    Snapshot {
+        #[command(flatten)]
+        cube: CubeArgs,
+        /// Head yaw and pitch, radians.
+        #[arg(long, value_name = "YAW,PITCH", default_value = "0,0.2", value_parser = parse_pair)]
+        head: (f64, f64),
+        /// Sensor noise, standard deviation in 8-bit steps.
+        #[arg(long, default_value_t = 0.0)]
+        noise: f64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[arg(short, long, default_value = "frame.png")]
+        output: PathBuf,
+    },
+    /// The scripted demonstrator's grasps at the 24 marked positions.
+    Demonstrations {
+        /// Images over all positions (the paper's 574).
+        #[arg(long, default_value_t = 574)]
+        images: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+}
+
+impl SimCommand {
+    pub fn run(self) -> Result<()> {
+        match self {
+            Self::Snapshot { cube, head, noise, seed, output } => snapshot(&cube, head, noise, seed, &output),
+            Self::Demonstrations { images, seed } => demonstrations(images, seed),
+        }
+    }
+}
 
 /// Where the cube is for a snapshot.
 #[derive(clap::Args, Debug)]
@@ -23,7 +60,7 @@ pub struct CubeArgs {
     empty: bool,
 }
 
-pub fn parse_pair(text: &str) -> Result<(f64, f64), String> {
+fn parse_pair(text: &str) -> Result<(f64, f64), String> {
     let parse = |s: &str| s.trim().parse::<f64>().map_err(|err| format!("{s:?}: {err}"));
     match text.split_once(',') {
         Some((a, b)) => Ok((parse(a)?, parse(b)?)),
@@ -32,7 +69,7 @@ pub fn parse_pair(text: &str) -> Result<(f64, f64), String> {
 }
 
 fn load() -> Result<(Pepper, Renderer)> {
-    let pepper = Pepper::load(&default_urdf())?;
+    let pepper = Pepper::load_default()?;
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     Ok((pepper, renderer))
 }
@@ -55,7 +92,7 @@ fn placement(cube: &CubeArgs) -> Result<Option<Placement>> {
 }
 
 /// Renders one frame and writes it as a PNG.
-pub fn snapshot(cube: &CubeArgs, head: (f64, f64), noise_std: f64, seed: u64, out: &Path) -> Result<()> {
+fn snapshot(cube: &CubeArgs, head: (f64, f64), noise_std: f64, seed: u64, out: &Path) -> Result<()> {
     let (_, renderer) = load()?;
     let placement = placement(cube)?;
     let frame = renderer.render(head.0, head.1, placement, &Lighting { gain: 1.0, noise_std }, seed);
@@ -84,7 +121,7 @@ fn write_png(frame: &Frame, out: &Path) -> Result<()> {
 }
 
 /// The scripted demonstrator's plan for the 24 marked positions, one line each.
-pub fn demonstrations(images: usize, seed: u64) -> Result<()> {
+fn demonstrations(images: usize, seed: u64) -> Result<()> {
     let (pepper, renderer) = load()?;
     let config = DemonstratorConfig::default();
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, config, seed);

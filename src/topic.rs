@@ -1,12 +1,10 @@
-//! `graspflow topic list|echo|hz|bw`: watch a running graph from another terminal. Taps are
-//! ordinary subscribers with their own queues: they never slow the publishers down.
+//! `graspflow topic list|echo|hz|bw|pub`: watch and steer a running graph from another terminal.
+//! Taps are ordinary subscribers with their own queues: they never slow the publishers down.
+//! Which graph: see [`crate::running`].
 
+use crate::running::{Found, Target};
 use anyhow::{bail, Context as _, Result};
-use graspflow_launch::DEFAULT_RENDEZVOUS;
-use graspflow_transport::{
-    Backend, Bus, BusConfig, QueuePolicy, RawSample, RawSubscriber, TopicConfig, ZenohMode,
-};
-use std::path::PathBuf;
+use graspflow_transport::{Backend, Bus, QueuePolicy, RawSample, RawSubscriber, TopicConfig};
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
@@ -14,18 +12,89 @@ const POLL: Duration = Duration::from_millis(100);
 /// Arrays longer than this (image data) are summarised, not printed.
 const MAX_ARRAY: usize = 16;
 
-/// Where the graph is: a pipeline file, or a prefix and a rendezvous endpoint.
+/// Watch the topics of a running graph.
+#[derive(clap::Subcommand, Debug)]
+pub enum TopicCommand {
+    /// The topics with a live publisher, their types and backends (of every running pipeline
+    /// when several run and none is chosen).
+    List {
+        #[command(flatten)]
+        target: Tap,
+    },
+    /// Print the messages of a topic, decoded (images summarised).
+    Echo {
+        topic: String,
+        /// Stop after this many messages.
+        #[arg(long)]
+        count: Option<u64>,
+        /// One JSON object per line.
+        #[arg(long)]
+        json: bool,
+        /// Stop after this many seconds.
+        #[arg(long = "for", value_name = "SECONDS")]
+        duration_secs: Option<f64>,
+        #[command(flatten)]
+        target: Tap,
+    },
+    /// Publish a message given as JSON (unset fields keep their defaults; a zero header stamp is now).
+    Pub {
+        topic: String,
+        /// ROS 2 type name, e.g. std_msgs/msg/Bool.
+        msg_type: String,
+        /// e.g. '{"data": true}'.
+        fields: String,
+        /// How many times to publish it.
+        #[arg(long, default_value_t = 1)]
+        times: u64,
+        /// Messages per second when publishing more than once.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        #[command(flatten)]
+        target: Tap,
+    },
+    /// The rate of a topic: mean, min, max and std dev of the period.
+    Hz(RateArgs),
+    /// The bandwidth of a topic.
+    Bw(RateArgs),
+}
+
+/// What `topic hz` and `topic bw` watch, and for how long.
 #[derive(clap::Args, Debug)]
-pub struct Target {
-    /// Read prefix and rendezvous from this pipeline file.
-    #[arg(long)]
-    pipeline: Option<PathBuf>,
-    /// Key prefix of the graph (the pipeline's `bus.prefix`).
-    #[arg(long, default_value = "graspflow")]
-    prefix: String,
-    /// The launcher's zenoh endpoint.
-    #[arg(long, default_value = DEFAULT_RENDEZVOUS)]
-    connect: String,
+pub struct RateArgs {
+    topic: String,
+    /// Messages the statistics are taken over.
+    #[arg(long, default_value_t = 100)]
+    window: usize,
+    /// Stop after this many seconds.
+    #[arg(long = "for", value_name = "SECONDS")]
+    duration_secs: Option<f64>,
+    #[command(flatten)]
+    target: Tap,
+}
+
+impl TopicCommand {
+    pub fn run(self) -> Result<()> {
+        match self {
+            Self::List { target } => list(&target),
+            Self::Echo { topic, count, json, duration_secs, target } => {
+                echo(&target, &topic, count, duration_secs, json)
+            }
+            Self::Hz(a) => hz(&a.target, &a.topic, a.window, a.duration_secs),
+            Self::Bw(a) => bw(&a.target, &a.topic, a.window, a.duration_secs),
+            Self::Pub { topic, msg_type, fields, times, rate, target } => {
+                let args =
+                    PubArgs { topic: &topic, msg_type: &msg_type, fields: &fields, times, rate_hz: rate };
+                publish(&target, &args)
+            }
+        }
+    }
+}
+
+/// The graph a tap watches, and on which backends.
+#[derive(clap::Args, Debug)]
+pub struct Tap {
+    #[command(flatten)]
+    target: Target,
     /// zenoh or iceoryx2; both are watched when absent.
     #[arg(long, value_parser = parse_backend)]
     backend: Option<Backend>,
@@ -39,22 +108,9 @@ fn parse_backend(text: &str) -> Result<Backend, String> {
     }
 }
 
-impl Target {
+impl Tap {
     fn bus(&self) -> Result<Bus> {
-        let mut config = BusConfig { prefix: self.prefix.clone(), ..Default::default() };
-        let mut connect = vec![self.connect.clone()];
-        if let Some(file) = &self.pipeline {
-            let graph = crate::pipeline_cmds::load(file, &[])?;
-            config.prefix = graph.bus.prefix.clone();
-            config.iceoryx2 = graph.bus.iceoryx2.clone();
-            if !graph.bus.zenoh.listen.is_empty() {
-                connect = graph.bus.zenoh.listen.clone();
-            }
-        }
-        config.zenoh.mode = ZenohMode::Client;
-        config.zenoh.connect = connect;
-        config.zenoh.multicast_scouting = false;
-        Ok(Bus::new(format!("tap-{}", std::process::id()), config))
+        Ok(self.target.resolve()?.bus("tap"))
     }
 
     /// One subscriber per backend that may carry the topic.
@@ -69,14 +125,25 @@ impl Target {
     }
 }
 
-pub fn list(target: &Target) -> Result<()> {
-    let bus = target.bus()?;
+/// The topics of the chosen graph; with several running and none chosen, of each in turn.
+pub fn list(tap: &Tap) -> Result<()> {
+    let candidates = tap.target.candidates()?;
+    if candidates.len() < 2 {
+        return list_one(&tap.target.resolve()?);
+    }
+    for running in candidates {
+        println!("pipeline {} (prefix {}, {}):", running.name, running.prefix, running.endpoints.join(" "));
+        list_one(&Found::of(running))?;
+    }
+    eprintln!("(several pipelines run: tap one with --pipeline NAME or --prefix P)");
+    Ok(())
+}
+
+fn list_one(found: &Found) -> Result<()> {
+    let bus = found.bus("tap");
     let topics = bus.list_topics(Duration::from_secs(1))?;
     if topics.is_empty() {
-        println!(
-            "no topics under prefix {:?} (is a pipeline running, and is --connect its rendezvous?)",
-            bus.config().prefix
-        );
+        println!("no topics under prefix {:?} yet (is the graph still starting?)", found.prefix);
     }
     for t in topics {
         let publishers = t.publishers.map_or("-".to_string(), |n| n.to_string());
@@ -92,7 +159,7 @@ pub fn list(target: &Target) -> Result<()> {
 
 /// Calls `each` for every sample until `count` samples, `duration`, or Ctrl-C.
 fn tap(
-    target: &Target,
+    target: &Tap,
     topic: &str,
     count: Option<u64>,
     duration: Option<f64>,
@@ -123,13 +190,7 @@ fn tap(
     Ok(())
 }
 
-pub fn echo(
-    target: &Target,
-    topic: &str,
-    count: Option<u64>,
-    duration: Option<f64>,
-    json: bool,
-) -> Result<()> {
+pub fn echo(target: &Tap, topic: &str, count: Option<u64>, duration: Option<f64>, json: bool) -> Result<()> {
     tap(target, topic, count, duration, |sample| {
         let Some(info) = graspflow_schemas::type_info_by_hash(sample.header.type_hash) else {
             println!(
@@ -187,7 +248,7 @@ impl Window {
     }
 }
 
-pub fn hz(target: &Target, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
+pub fn hz(target: &Tap, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
     rate_report(target, topic, window, duration, |w| {
         let periods = w.periods();
         if periods.is_empty() {
@@ -205,7 +266,7 @@ pub fn hz(target: &Target, topic: &str, window: usize, duration: Option<f64>) ->
     })
 }
 
-pub fn bw(target: &Target, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
+pub fn bw(target: &Tap, topic: &str, window: usize, duration: Option<f64>) -> Result<()> {
     rate_report(target, topic, window, duration, |w| {
         let periods = w.periods();
         if periods.is_empty() {
@@ -224,7 +285,7 @@ pub fn bw(target: &Target, topic: &str, window: usize, duration: Option<f64>) ->
 }
 
 fn rate_report(
-    target: &Target,
+    target: &Tap,
     topic: &str,
     window: usize,
     duration: Option<f64>,
@@ -259,7 +320,7 @@ pub struct PubArgs<'a> {
 }
 
 /// `graspflow topic pub`: publishes a message typed in as JSON, as `ros2 topic pub` does.
-pub fn publish(target: &Target, args: &PubArgs) -> Result<()> {
+pub fn publish(target: &Tap, args: &PubArgs) -> Result<()> {
     if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
         bail!("--rate must be a number of messages per second above 0, not {}", args.rate_hz);
     }

@@ -213,3 +213,15 @@ fn bad_recordings_are_clear_errors() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success() && stderr.contains("not an MCAP file"), "{stderr}");
 }
+
+#[test]
+fn replay_without_keep_or_replace_proposes_the_nodes_the_recording_feeds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let recording = root.join("recordings/grasp_sim_demo.mcap");
+    let pipeline = root.join("pipelines/grasp_sim.yaml");
+    let output = graspflow(&["replay", path(&recording), "--pipeline", path(&pipeline)], "graspflow replay");
+    assert!(!output.status.success(), "without --keep or --replace the replay does not start");
+    let said = String::from_utf8_lossy(&output.stderr);
+    assert!(said.contains("--keep detector,selector,generator --lockstep --check"), "{said}");
+    assert!(said.contains("on their own clock too") && said.contains("executor, trials"), "{said}");
+}

@@ -1,7 +1,7 @@
 //! The `pepper_sim` node as its own process: frames arrive over iceoryx2, joint states over zenoh,
 //! a trial requested and a demonstrated pose commanded ends in a successful grasp result.
 
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
 use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult};
@@ -99,7 +99,7 @@ fn a_commanded_demonstration_is_judged_a_successful_grasp() {
     assert_eq!((frame.width, frame.height, frame.encoding.as_str()), (320, 240, "rgb8"));
     assert_eq!(first(&mut states, "joint state").name.len(), 14);
 
-    let pepper = Pepper::load(&default_urdf()).expect("URDF");
+    let pepper = Pepper::load_default().expect("URDF");
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     let placement = marked_positions()[9];
     let demo = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 3)

@@ -1,7 +1,7 @@
 //! The committed `pipelines/sim_detect.yaml` with real processes: simulator, camera and detector;
 //! a tap on `/marker` sees the mark found where the simulator's camera sees it.
 
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::render::{Lighting, Renderer};
 use graspflow_sim::scene::Placement;
@@ -65,7 +65,7 @@ fn detections_of_the_simulated_mark_can_be_tapped() {
     assert!(status.success(), "graspflow run ended with {status}");
 
     // The head has settled at the pipeline's pose by the last detections.
-    let renderer = Renderer::new(Pepper::load(&default_urdf()).expect("URDF"), Intrinsics::default());
+    let renderer = Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default());
     let cube = Placement { x_m: 0.25, y_m: 0.075 };
     let truth =
         renderer.render(0.0, 0.2, Some(cube), &Lighting::default(), 0).mark_centroid_px.expect("in view");

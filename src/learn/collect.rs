@@ -8,7 +8,7 @@ use anyhow::Result;
 use graspflow_detector::{DetectorConfig, ImageView, MarkerDetector, RustDetector};
 use graspflow_learn::dataset::Sample;
 use graspflow_learn::trajectory::Point;
-use graspflow_robot::{default_urdf, Arm, Pepper};
+use graspflow_robot::{Arm, Pepper};
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{views_per_position, Demonstration, Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Frame, Lighting, Renderer};
@@ -28,7 +28,7 @@ pub struct View<'a> {
 /// The paper's collection on the simulator: `images` views over the 24 marked positions, each
 /// handed to `visit` in order.
 fn for_each_view(images: usize, seed: u64, mut visit: impl FnMut(View) -> Result<()>) -> Result<()> {
-    let pepper = Pepper::load(&default_urdf())?;
+    let pepper = Pepper::load_default()?;
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), seed);
     let mut rng = Rng::new(seed ^ 0xc011_ec75);

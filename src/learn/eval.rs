@@ -10,7 +10,7 @@ use graspflow_learn::dataset::Sample;
 use graspflow_learn::store::TrajectoryModel;
 use graspflow_learn::svm::{ArmSelector, SvmConfig};
 use graspflow_learn::trajectory::Point;
-use graspflow_robot::{default_urdf, Arm, Pepper, ToolPoint};
+use graspflow_robot::{Arm, Pepper, ToolPoint};
 use serde::Serialize;
 use std::path::Path;
 
@@ -301,7 +301,7 @@ fn dataset_on(model: DatasetFile, demos: &Path) -> Result<DatasetFile> {
 }
 
 pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, json: bool) -> Result<()> {
-    let pepper = Pepper::load(&default_urdf())?;
+    let pepper = Pepper::load_default()?;
     let mut dataset: DatasetFile = read_json(&dir.join("dataset.json"))?;
     if let Some(demos) = demos {
         dataset = dataset_on(dataset, demos)?;

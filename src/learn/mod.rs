@@ -16,14 +16,119 @@ mod plots;
 mod report;
 mod train;
 
-pub use collect::collect_cmd;
-pub use eval::eval_cmd;
-pub use train::{add_comparisons_cmd, train_cmd, TrainArgs};
-
 use anyhow::{Context as _, Result};
 use graspflow_learn::dataset::Sample;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Record demonstrations from the simulator into an MCAP file (images, head states, grasps).
+#[derive(clap::Args, Debug)]
+pub struct CollectArgs {
+    #[arg(short, long, default_value = "recordings/demonstrations.mcap")]
+    output: PathBuf,
+    /// Demonstration images over the 24 positions (the paper's 574).
+    #[arg(long, default_value_t = 574)]
+    images: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+impl CollectArgs {
+    pub fn run(self) -> Result<()> {
+        collect::collect_cmd(&self.output, self.images, self.seed)
+    }
+}
+
+/// Learn from demonstrations: collect them from the simulator (or read a recording), train the
+/// SVM and the GRUs.
+#[derive(clap::Args, Debug)]
+pub struct TrainCli {
+    /// Folder the model is written to.
+    #[arg(long, default_value = "models/pepper-sim")]
+    out: PathBuf,
+    /// Learn from this demonstrations recording (`graspflow collect`) instead of the simulator.
+    #[arg(long)]
+    demos: Option<PathBuf>,
+    /// Demonstration images over the 24 positions (the paper's 574).
+    #[arg(long, default_value_t = 574)]
+    images: usize,
+    /// Mini-batch steps per network (the paper's iterations).
+    #[arg(long, default_value_t = 2000)]
+    iterations: usize,
+    #[arg(long, default_value_t = 256)]
+    batch: usize,
+    #[arg(long, default_value_t = 0.001)]
+    learning_rate: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Share of the images held out for evaluation.
+    #[arg(long, default_value_t = 0.2)]
+    test_fraction: f64,
+    /// SVM C.
+    #[arg(long, default_value_t = 100.0)]
+    svm_c: f64,
+    /// SVM RBF gamma.
+    #[arg(long, default_value_t = 0.1)]
+    svm_gamma: f64,
+    /// Skip the comparison networks of `eval` (un-augmented data, sequence-to-sequence,
+    /// held-out positions).
+    #[arg(long)]
+    no_baselines: bool,
+    /// Keep the SVM and the main networks of `--out` and train only the comparison networks it
+    /// lacks, on the demonstrations its dataset.json holds.
+    #[arg(long, conflicts_with = "no_baselines")]
+    add_comparisons: bool,
+}
+
+impl TrainCli {
+    pub fn run(self) -> Result<()> {
+        let config = graspflow_learn::train::TrainConfig {
+            iterations: self.iterations,
+            batch: self.batch,
+            learning_rate: self.learning_rate,
+            seed: self.seed,
+            ..Default::default()
+        };
+        let args = train::TrainArgs {
+            out: self.out,
+            demos: self.demos,
+            images: self.images,
+            seed: self.seed,
+            test_fraction: self.test_fraction,
+            config,
+            svm: graspflow_learn::svm::SvmConfig { c: self.svm_c, gamma: self.svm_gamma },
+            baselines: !self.no_baselines,
+        };
+        if self.add_comparisons {
+            train::add_comparisons_cmd(&args)
+        } else {
+            train::train_cmd(&args)
+        }
+    }
+}
+
+/// Evaluate a trained model on its held-out images by forward kinematics.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    #[arg(long, default_value = "models/pepper-sim")]
+    model: PathBuf,
+    /// Evaluate on every demonstration of this recording instead of the held-out images
+    /// (the model folder's metrics.json is then left alone).
+    #[arg(long)]
+    demos: Option<PathBuf>,
+    /// Also write the paper's figures (PNG) and report.md into this folder.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Also print metrics.json as the last line of standard output.
+    #[arg(long)]
+    json: bool,
+}
+
+impl EvalArgs {
+    pub fn run(self) -> Result<()> {
+        eval::eval_cmd(&self.model, self.demos.as_deref(), self.report.as_deref(), self.json)
+    }
+}
 
 /// The demonstrations a model was trained on, and which were held out.
 #[derive(Debug, Serialize, Deserialize)]

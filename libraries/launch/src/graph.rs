@@ -26,6 +26,15 @@ pub enum Executable {
     Path(PathBuf),
 }
 
+impl std::fmt::Display for Executable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Builtin(program) => f.write_str(program),
+            Self::Path(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct GraphNode {
     pub id: String,

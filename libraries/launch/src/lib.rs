@@ -13,14 +13,16 @@ mod graph;
 mod overrides;
 mod process;
 pub mod raw;
+pub mod registry;
 mod supervise;
 mod validate;
 
 pub use diagnostic::{Diagnostic, PipelineError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 pub use raw::{OnExit, RestartPolicy};
+pub use registry::{registry_dir, RunningNode, RunningPipeline};
 pub use supervise::{
-    run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason, DEFAULT_RENDEZVOUS,
+    free_local_endpoint, run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason,
 };
 
 use graspflow_sdk::ProgramInfo;
@@ -28,12 +30,24 @@ use std::path::Path;
 
 /// Reads and validates a pipeline file, with `overrides` (`node.param=value`) applied.
 pub fn load(path: &Path, overrides: &[String], catalog: &[ProgramInfo]) -> Result<Graph, PipelineError> {
+    let text = std::fs::read_to_string(path).map_err(|err| PipelineError {
+        file: path.display().to_string(),
+        diagnostics: vec![Diagnostic { line: 0, column: 0, message: format!("cannot read: {err}") }],
+    })?;
+    load_text(path, &text, overrides, catalog)
+}
+
+/// Validates a pipeline given as text (one built into a binary, say); `path` names it in errors
+/// and its folder is where relative `path:` executables are looked for.
+pub fn load_text(
+    path: &Path,
+    text: &str,
+    overrides: &[String],
+    catalog: &[ProgramInfo],
+) -> Result<Graph, PipelineError> {
     let file = path.display().to_string();
     let fail = |diagnostics| PipelineError { file: file.clone(), diagnostics };
-    let text = std::fs::read_to_string(path).map_err(|err| {
-        fail(vec![Diagnostic { line: 0, column: 0, message: format!("cannot read: {err}") }])
-    })?;
-    let mut raw = parse(&text).map_err(|d| fail(vec![d]))?;
+    let mut raw = parse(text).map_err(|d| fail(vec![d]))?;
     overrides::apply(&mut raw, overrides).map_err(fail)?;
     validate::validate(&raw, path, catalog).map_err(fail)
 }

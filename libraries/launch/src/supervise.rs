@@ -5,6 +5,7 @@
 use crate::graph::{Graph, GraphNode};
 use crate::process::{spawn, NodeProcess};
 use crate::raw::{OnExit, RestartPolicy};
+use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, RunningPipeline};
 use graspflow_transport::{BusConfig, ZenohConfig, ZenohMode, ZenohRouter};
 use nix::sys::signal::Signal;
 use std::fs::File;
@@ -15,8 +16,9 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 const TICK: Duration = Duration::from_millis(20);
-/// Where a launcher listens unless the pipeline says otherwise; `graspflow topic` connects here.
-pub const DEFAULT_RENDEZVOUS: &str = "tcp/127.0.0.1:7447";
+/// Free ports tried for the rendezvous before giving up (another process may take one between
+/// the probe and the router's bind).
+const PORT_ATTEMPTS: usize = 5;
 
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -33,6 +35,11 @@ pub struct RunOptions {
     /// How long the other nodes keep running after the sources finished, so that what the
     /// sources sent last gets through.
     pub linger: Duration,
+    /// The overrides the graph was loaded with, kept in the registry so that `record` can load
+    /// the same graph.
+    pub overrides: Vec<String>,
+    /// The registry folder this run registers in ([`crate::registry_dir`]).
+    pub registry: PathBuf,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -83,6 +90,8 @@ pub enum LaunchError {
     Signals(std::io::Error),
     #[error("the pipeline's zenoh rendezvous: {0}")]
     Router(#[from] graspflow_transport::BackendStartError),
+    #[error(transparent)]
+    Registry(#[from] RegistryError),
 }
 
 struct Supervised<'g> {
@@ -91,6 +100,7 @@ struct Supervised<'g> {
     log: Arc<Mutex<File>>,
     process: Option<NodeProcess>,
     starts: u32,
+    started_unix_nanos: u64,
     restart_at: Option<Instant>,
     finished: bool,
     last_exit: Option<ExitStatus>,
@@ -108,9 +118,11 @@ pub fn run_until(
     stop: Arc<AtomicBool>,
 ) -> Result<RunSummary, LaunchError> {
     register_signals(&stop)?;
-    let router = ZenohRouter::start(&router_config(&graph.bus.zenoh))?;
+    let router = start_router(&graph.bus.zenoh)?;
     tracing::info!(endpoints = ?router.endpoints(), "zenoh rendezvous listening");
     let mut nodes = prepare(graph, options, router.endpoints())?;
+    let mut registration =
+        Registration::create(&options.registry, entry(graph, options, router.endpoints()))?;
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -120,12 +132,14 @@ pub fn run_until(
         if let Some(reason) = tick(&mut nodes, options, width, &stop, deadline)? {
             break reason;
         }
+        refresh(&mut registration, &nodes);
         std::thread::sleep(TICK);
     };
     if reason == StopReason::SourcesFinished {
         linger(&mut nodes, options, width, &stop)?;
     }
     shutdown(&mut nodes, options.grace);
+    drop(registration);
     let removed = graspflow_transport::cleanup_dead_nodes();
     Ok(RunSummary {
         reason,
@@ -147,15 +161,80 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> LaunchError + '_ {
     move |source| LaunchError::Io { path: path.display().to_string(), source }
 }
 
-/// Writes each node's spec and opens its log file.
-/// Where the launcher's router listens: the pipeline's `bus.zenoh.listen`, or
-/// [`DEFAULT_RENDEZVOUS`] so that `graspflow topic` finds the graph from another terminal.
-fn router_config(zenoh: &ZenohConfig) -> ZenohConfig {
-    let mut config = zenoh.clone();
-    if config.listen.is_empty() {
-        config.listen = vec![DEFAULT_RENDEZVOUS.to_string()];
+/// The launcher's router, listening where the pipeline's `bus.zenoh.listen` says, or on a free
+/// loopback port (taps find it through the registry), so that several graphs run side by side.
+fn start_router(zenoh: &ZenohConfig) -> Result<ZenohRouter, LaunchError> {
+    if !zenoh.listen.is_empty() {
+        return Ok(ZenohRouter::start(zenoh)?);
     }
-    config
+    let mut attempt = 1;
+    loop {
+        let config = ZenohConfig {
+            listen: vec![free_local_endpoint().map_err(io_error(Path::new("127.0.0.1:0")))?],
+            ..zenoh.clone()
+        };
+        match ZenohRouter::start(&config) {
+            Err(err) if attempt < PORT_ATTEMPTS => {
+                tracing::debug!("rendezvous {:?}: {err}; trying another port", config.listen);
+                attempt += 1;
+            }
+            result => return Ok(result?),
+        }
+    }
+}
+
+/// A TCP endpoint on loopback whose port was free a moment ago.
+pub fn free_local_endpoint() -> std::io::Result<String> {
+    let port = std::net::TcpListener::bind(("127.0.0.1", 0))?.local_addr()?.port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}
+
+/// What the registry says of this run before its nodes start.
+fn entry(graph: &Graph, options: &RunOptions, endpoints: &[String]) -> RunningPipeline {
+    RunningPipeline {
+        name: graph.name.clone(),
+        prefix: graph.bus.prefix.clone(),
+        file: graph.file.clone(),
+        overrides: options.overrides.clone(),
+        host: options.host.clone(),
+        endpoints: endpoints.to_vec(),
+        iceoryx2: graph.bus.iceoryx2.clone(),
+        pid: std::process::id(),
+        started_unix_nanos: now_unix_nanos(),
+        run_dir: options.run_dir.clone(),
+        nodes: Vec::new(),
+    }
+}
+
+/// Rewrites the registry entry when a node started, restarted or exited since the last write.
+fn refresh(registration: &mut Registration, nodes: &[Supervised]) {
+    let now: Vec<RunningNode> = nodes.iter().map(running_node).collect();
+    let changed = now.len() != registration.entry.nodes.len()
+        || now.iter().zip(&registration.entry.nodes).any(|(a, b)| a.pid != b.pid || a.state != b.state);
+    if changed {
+        registration.entry.nodes = now;
+        if let Err(err) = registration.update() {
+            tracing::warn!("{err}");
+        }
+    }
+}
+
+fn running_node(s: &Supervised) -> RunningNode {
+    let state = match (&s.process, s.restart_at, s.last_exit) {
+        (Some(_), _, _) => "running".to_string(),
+        (None, Some(_), Some(status)) => format!("restarting (last: {status})"),
+        (None, _, Some(status)) if s.finished => format!("finished ({status})"),
+        (None, _, Some(status)) => format!("failed ({status})"),
+        (None, _, None) => "starting".to_string(),
+    };
+    RunningNode {
+        id: s.node.id.clone(),
+        program: s.node.executable.to_string(),
+        pid: s.process.as_ref().map(NodeProcess::pid),
+        starts: s.starts,
+        started_unix_nanos: s.process.as_ref().map(|_| s.started_unix_nanos),
+        state,
+    }
 }
 
 /// Nodes are zenoh clients of their launcher's router; the routers reach each other (another
@@ -168,6 +247,7 @@ fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
     bus
 }
 
+/// Writes each node's spec and opens its log file.
 fn prepare<'g>(
     graph: &'g Graph,
     options: &'g RunOptions,
@@ -197,6 +277,7 @@ fn prepare<'g>(
                 log: Arc::new(Mutex::new(log)),
                 process: None,
                 starts: 0,
+                started_unix_nanos: 0,
                 restart_at: None,
                 finished: false,
                 last_exit: None,
@@ -210,6 +291,7 @@ fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), L
         .map_err(|source| LaunchError::Spawn { id: s.node.id.clone(), source })?;
     tracing::info!(node = %s.node.id, pid = process.pid(), "started");
     s.process = Some(process);
+    s.started_unix_nanos = now_unix_nanos();
     s.starts += 1;
     s.restart_at = None;
     Ok(())

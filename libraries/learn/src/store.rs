@@ -73,9 +73,10 @@ fn arm_name(arm: Arm) -> &'static str {
     }
 }
 
-/// The committed default model for the simulated Pepper (`models/pepper-sim`).
-pub fn default_model_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pepper-sim")
+/// The shipped default model for the simulated Pepper (`models/pepper-sim`), found as
+/// `graspflow-assets` says.
+pub fn default_model_dir() -> Result<PathBuf, graspflow_assets::AssetError> {
+    graspflow_assets::pepper_sim_model()
 }
 
 /// The arm selector's file in a model folder.

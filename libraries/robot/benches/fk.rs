@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p graspflow-robot --bench fk`
 
-use graspflow_robot::{default_urdf, ik, Arm, ArmAngles, Pepper, ToolPoint};
+use graspflow_robot::{ik, Arm, ArmAngles, Pepper, ToolPoint};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -50,7 +50,7 @@ fn row(name: &str, times: &[Duration]) {
 }
 
 fn main() {
-    let pepper = Pepper::load(&default_urdf()).expect("committed URDF");
+    let pepper = Pepper::load_default().expect("committed URDF");
     let postures: Vec<ArmAngles> = (0..BATCH)
         .map(|i| {
             let t = i as f64 / BATCH as f64;

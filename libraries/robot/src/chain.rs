@@ -9,6 +9,8 @@ pub enum DescriptionError {
     Parse { path: String, message: String },
     #[error("{path}: no chain of joints leads from link {root:?} to link {tip:?}")]
     NoChain { path: String, root: String, tip: String },
+    #[error(transparent)]
+    Asset(#[from] graspflow_assets::AssetError),
 }
 
 /// One joint of a chain; movable ones take one angle (radians).

@@ -89,12 +89,17 @@ pub struct BodyJoint {
     pub limits: Revolute,
 }
 
-/// The committed description, relative to the workspace root.
-pub fn default_urdf() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pepper/pepper.urdf")
+/// The shipped description (`models/pepper/pepper.urdf`), found as `graspflow-assets` says.
+pub fn default_urdf() -> Result<PathBuf, graspflow_assets::AssetError> {
+    graspflow_assets::pepper_urdf()
 }
 
 impl Pepper {
+    /// The shipped description ([`default_urdf`]).
+    pub fn load_default() -> Result<Self, DescriptionError> {
+        Self::load(&default_urdf()?)
+    }
+
     pub fn load(urdf: &Path) -> Result<Self, DescriptionError> {
         let description = Description::load(urdf)?;
         let camera = description.chain("torso", "CameraBottom_optical_frame")?;

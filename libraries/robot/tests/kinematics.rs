@@ -2,11 +2,11 @@
 
 use graspflow_robot::anticollision::elbow_roll_limits;
 use graspflow_robot::ik::{self, within_limits};
-use graspflow_robot::{default_urdf, Arm, ArmAngles, Pepper, ToolPoint};
+use graspflow_robot::{Arm, ArmAngles, Pepper, ToolPoint};
 use nalgebra::{Point3, Vector3};
 
 fn pepper() -> Pepper {
-    Pepper::load(&default_urdf()).expect("the committed URDF loads")
+    Pepper::load_default().expect("the committed URDF loads")
 }
 
 fn close(a: &Point3<f64>, b: &Point3<f64>, tolerance_m: f64) -> bool {

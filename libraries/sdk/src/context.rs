@@ -52,6 +52,26 @@ impl Context {
         }
     }
 
+    /// The parameter `name`, or what `default` finds when the spec does not set it (a shipped
+    /// file, say); only then is `default` called.
+    pub fn param_or_else<T, E>(
+        &self,
+        name: &str,
+        default: impl FnOnce() -> Result<T, E>,
+    ) -> Result<T, NodeError>
+    where
+        T: DeserializeOwned,
+        E: std::fmt::Display,
+    {
+        match self.param_or::<Option<T>>(name, None)? {
+            Some(value) => Ok(value),
+            None => default().map_err(|err| NodeError::Failed {
+                node: self.spec.id.clone(),
+                message: format!("parameter {name} (not set): {err}"),
+            }),
+        }
+    }
+
     /// Fails on parameters the program does not declare, or values of the wrong kind, so a
     /// typo is never silently ignored (the launcher checks the same before starting).
     pub fn accept_params(&self, program: &ProgramInfo) -> Result<(), NodeError> {

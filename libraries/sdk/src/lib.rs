@@ -19,7 +19,7 @@ mod spec;
 
 pub use context::Context;
 pub use error::NodeError;
-pub use program::{ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+pub use program::{ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
 pub use spec::{NodeSpec, PortSpec, SpecError};
 
 use std::path::PathBuf;

@@ -86,6 +86,16 @@ impl Ports {
     }
 }
 
+/// What makes a program publish. `graspflow replay` proposes to re-run, and check, only the
+/// programs whose outputs follow from their inputs: those a lockstep replay reproduces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trigger {
+    /// Every output is caused by an input (a detector, a filter, a model).
+    Inputs,
+    /// It also publishes on its own clock (a simulator, a controller, a timer, an experiment).
+    Clock,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ProgramInfo {
     pub name: &'static str,
@@ -93,6 +103,7 @@ pub struct ProgramInfo {
     pub params: &'static [ParamInfo],
     pub inputs: Ports,
     pub outputs: Ports,
+    pub trigger: Trigger,
 }
 
 impl ProgramInfo {

@@ -6,7 +6,9 @@ use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_sdk::{
+    Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
+};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -26,6 +28,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "input", msg_type: Some(Image::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
+    trigger: Trigger::Inputs,
 };
 
 enum Source {

@@ -4,7 +4,7 @@
 //! `cargo bench -p graspflow-detector --bench detect [--features opencv]`
 
 use graspflow_detector::{DetectorConfig, ImageView, MarkerDetector, RustDetector};
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Lighting, Renderer};
@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 const ROUNDS: usize = 20;
 
 fn frames() -> Vec<Vec<u8>> {
-    let pepper = Pepper::load(&default_urdf()).expect("URDF");
+    let pepper = Pepper::load_default().expect("URDF");
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 1);
     let lighting = Lighting { gain: 1.0, noise_std: 2.0 };

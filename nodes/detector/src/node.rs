@@ -4,7 +4,9 @@ use crate::{to_message, BlobChoice, DetectorConfig, ImageView, MarkerDetector, R
 use graspflow_schemas::graspflow_msgs::MarkerDetection;
 use graspflow_schemas::sensor_msgs::Image;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_sdk::{
+    Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
+};
 
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "marker_detector",
@@ -21,6 +23,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[PortInfo { name: "detection", msg_type: Some(MarkerDetection::TYPE_NAME) }]),
+    trigger: Trigger::Inputs,
 };
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {

@@ -2,7 +2,7 @@
 //! position, the demonstrator's head orientations, sensor noise and lighting variation.
 
 use graspflow_detector::{hsv, DetectorConfig, ImageView, MarkerDetector, RustDetector};
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Frame, Lighting, Renderer};
@@ -10,7 +10,7 @@ use graspflow_sim::scene::marked_positions;
 use graspflow_sim::Rng;
 
 fn renderer() -> Renderer {
-    Renderer::new(Pepper::load(&default_urdf()).expect("URDF"), Intrinsics::default())
+    Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default())
 }
 
 fn view(frame: &Frame) -> ImageView<'_> {
@@ -20,7 +20,7 @@ fn view(frame: &Frame) -> ImageView<'_> {
 /// `per_position` noisy, variably lit frames at each of the 24 positions.
 fn frames(per_position: usize) -> Vec<Frame> {
     let renderer = renderer();
-    let pepper = Pepper::load(&default_urdf()).expect("URDF");
+    let pepper = Pepper::load_default().expect("URDF");
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 21);
     let mut rng = Rng::new(4);
     let mut frames = Vec::new();

@@ -2,7 +2,7 @@
 #![cfg(feature = "opencv")]
 
 use graspflow_detector::{DetectorConfig, ImageView, MarkerDetector, OpenCvDetector, RustDetector};
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Lighting, Renderer};
@@ -11,10 +11,10 @@ use graspflow_sim::Rng;
 
 #[test]
 fn both_implementations_agree_within_a_tenth_of_a_pixel() {
-    let renderer = Renderer::new(Pepper::load(&default_urdf()).expect("URDF"), Intrinsics::default());
+    let renderer = Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default());
     let mut rust = RustDetector::new(DetectorConfig::default());
     let mut opencv = OpenCvDetector::new(DetectorConfig::default());
-    let pepper = Pepper::load(&default_urdf()).expect("URDF");
+    let pepper = Pepper::load_default().expect("URDF");
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 17);
     let mut rng = Rng::new(17);
     let (mut compared, mut empty, mut widest) = (0, 0, 0.0f64);

@@ -10,7 +10,9 @@
 //! A sample that does not decode is logged and skipped; it is never relayed.
 
 use graspflow_schemas::{with_message_type, DecodeError, EncodeError, Message};
-use graspflow_sdk::{Context, NodeError, NodeSpec, ParamInfo, ParamKind, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_sdk::{
+    Context, NodeError, NodeSpec, ParamInfo, ParamKind, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
+};
 use graspflow_transport::{RawPublisher, RawSubscriber};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -24,6 +26,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     }],
     inputs: Ports::Any,
     outputs: Ports::Any,
+    trigger: Trigger::Inputs,
 };
 
 #[derive(Debug, thiserror::Error)]

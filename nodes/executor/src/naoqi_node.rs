@@ -9,7 +9,7 @@ use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -23,12 +23,13 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     ],
     inputs: Ports::Fixed(&[]),
     outputs: Ports::Fixed(&[PortInfo { name: "joint_states", msg_type: Some(JointState::TYPE_NAME) }]),
+    trigger: Trigger::Clock,
 };
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
     let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
-    let urdf: PathBuf = ctx.param_or("urdf", default_urdf())?;
+    let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| fail(format!("parameter urdf: {err}")))?;
     let names: Vec<String> = pepper.body_joints().iter().map(|joint| joint.name.clone()).collect();
     let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;

@@ -8,7 +8,9 @@ use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Bool;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
-use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{
+    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -39,6 +41,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "joint_commands", msg_type: Some(JointState::TYPE_NAME) },
         PortInfo { name: "status", msg_type: Some(ExecutionStatus::TYPE_NAME) },
     ]),
+    trigger: Trigger::Clock,
 };
 
 struct Wiring {
@@ -150,7 +153,7 @@ fn naoqi(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
 
 fn limits(ctx: &Context) -> Result<[ArmLimits; 2], NodeError> {
     let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
-    let urdf: PathBuf = ctx.param_or("urdf", default_urdf())?;
+    let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| fail(format!("parameter urdf: {err}")))?;
     ArmLimits::both(&pepper).ok_or_else(|| fail(format!("{}: an arm joint is missing", urdf.display())))
 }

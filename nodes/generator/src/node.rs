@@ -7,7 +7,9 @@ use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
-use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{
+    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -26,13 +28,14 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "trajectory", msg_type: Some(JointTrajectory::TYPE_NAME) },
         PortInfo { name: "timing", msg_type: Some(TrajectoryTiming::TYPE_NAME) },
     ]),
+    trigger: Trigger::Inputs,
 };
 
 const WAIT: Duration = Duration::from_millis(5);
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
-    let model: PathBuf = ctx.param_or("model", default_model_dir())?;
+    let model: PathBuf = ctx.param_or_else("model", default_model_dir)?;
     let duration_secs: f64 = ctx.param_or("duration_secs", 2.5)?;
     let mut generator = Generator::load(&model, duration_secs).map_err(|err| NodeError::Failed {
         node: ctx.id().to_string(),

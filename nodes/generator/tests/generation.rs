@@ -36,7 +36,8 @@ fn right_arm_state() -> JointState {
 
 #[test]
 fn a_choice_gives_21_timed_points_from_the_measured_state() {
-    let mut generator = Generator::load(&default_model_dir(), 2.5).expect("committed model");
+    let mut generator =
+        Generator::load(&default_model_dir().expect("shipped model"), 2.5).expect("committed model");
     assert!(matches!(generator.generate(&choice()), Err(GenerateError::NoArmState { .. })));
     generator.on_joint_state(right_arm_state());
     let generated = generator.generate(&choice()).expect("a trajectory");

@@ -6,7 +6,7 @@
 //! `graspflow-recording`; this crate only wires a node's ports into its writer.
 
 use graspflow_recording::{record, RecordingWriter};
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, Ports, ProgramInfo};
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, Ports, ProgramInfo, Trigger};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -21,6 +21,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     ],
     inputs: Ports::Any,
     outputs: Ports::Fixed(&[]),
+    trigger: Trigger::Inputs,
 };
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {

@@ -6,7 +6,9 @@ use graspflow_learn::svm::ArmSelector;
 use graspflow_schemas::graspflow_msgs::{ArmChoice, MarkerDetection};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::Message;
-use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{
+    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -23,6 +25,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "joint_states", msg_type: Some(JointState::TYPE_NAME) },
     ]),
     outputs: Ports::Fixed(&[PortInfo { name: "choice", msg_type: Some(ArmChoice::TYPE_NAME) }]),
+    trigger: Trigger::Inputs,
 };
 
 /// How long the node waits on a detection before it takes in joint states again.
@@ -58,7 +61,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
 }
 
 fn selector(ctx: &Context) -> Result<Selector, NodeError> {
-    let model: PathBuf = ctx.param_or("model", default_model_dir())?;
+    let model: PathBuf = ctx.param_or_else("model", default_model_dir)?;
     let svm = ArmSelector::load(&svm_path(&model)).map_err(|err| NodeError::Failed {
         node: ctx.id().to_string(),
         message: format!("parameter model: {err}"),

@@ -2,14 +2,14 @@
 //!
 //! `cargo bench -p graspflow-sim --bench render`
 
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::render::{Lighting, Renderer};
 use graspflow_sim::scene::marked_positions;
 use std::time::{Duration, Instant};
 
 fn main() {
-    let renderer = Renderer::new(Pepper::load(&default_urdf()).expect("URDF"), Intrinsics::default());
+    let renderer = Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default());
     let lighting = Lighting { gain: 1.0, noise_std: 2.0 };
     let positions = marked_positions();
     let mut times: Vec<Duration> = (0..240)

@@ -15,7 +15,7 @@ use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult, ARM_LEFT};
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -52,6 +52,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "joint_states", msg_type: Some(JointState::TYPE_NAME) },
         PortInfo { name: "grasp_result", msg_type: Some(GraspResult::TYPE_NAME) },
     ]),
+    trigger: Trigger::Clock,
 };
 
 /// A trial from its request until its result.
@@ -150,7 +151,7 @@ impl Sim {
             node: ctx.id().to_string(),
             message: format!("parameter {param}: {message}"),
         };
-        let urdf: PathBuf = ctx.param_or("urdf", default_urdf())?;
+        let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
         let pepper = Pepper::load(&urdf).map_err(|err| bad("urdf", err.to_string()))?;
         let tool_name: String = ctx.param_or("tool", ToolPoint::default().name().to_string())?;
         let tool: ToolPoint = tool_name.parse().map_err(|err: String| bad("tool", err))?;

@@ -1,14 +1,14 @@
 //! The renderer against the camera model: the mark's rendered centroid is the projection of its
 //! 3D centre, frames are deterministic by seed, and an empty table shows no red.
 
-use graspflow_robot::{default_urdf, Pepper};
+use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::render::{Frame, Lighting, Renderer};
 use graspflow_sim::scene::{marked_positions, Placement};
 use nalgebra::Point2;
 
 fn renderer() -> Renderer {
-    Renderer::new(Pepper::load(&default_urdf()).expect("URDF"), Intrinsics::default())
+    Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default())
 }
 
 /// The red-weighted centroid of a noise-free frame.

@@ -1,6 +1,6 @@
 //! The compliant body, the world's determinism and grasp judgement, and the scripted demonstrator.
 
-use graspflow_robot::{default_urdf, ik, Arm, Pepper, ToolPoint, ARM_JOINTS};
+use graspflow_robot::{ik, Arm, Pepper, ToolPoint, ARM_JOINTS};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_sim::body::{Body, Compliance, UnknownJoint};
 use graspflow_sim::camera::Intrinsics;
@@ -10,7 +10,7 @@ use graspflow_sim::scene::{marked_positions, Placement};
 use graspflow_sim::world::{World, WorldConfig, GRASP_TOLERANCE_M};
 
 fn pepper() -> Pepper {
-    Pepper::load(&default_urdf()).expect("URDF")
+    Pepper::load_default().expect("URDF")
 }
 
 fn world(seed: u64) -> World {

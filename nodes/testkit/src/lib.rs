@@ -11,7 +11,9 @@
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, POLL_INTERVAL};
+use graspflow_sdk::{
+    Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
+};
 use graspflow_transport::SubscriberStats;
 use std::time::{Duration, Instant};
 
@@ -26,6 +28,7 @@ pub const COUNTER: ProgramInfo = ProgramInfo {
     ],
     inputs: Ports::Fixed(&[]),
     outputs: Ports::Fixed(&[PortInfo { name: "count", msg_type: Some(Header::TYPE_NAME) }]),
+    trigger: Trigger::Clock,
 };
 
 pub const SINK: ProgramInfo = ProgramInfo {
@@ -38,6 +41,7 @@ pub const SINK: ProgramInfo = ProgramInfo {
     }],
     inputs: Ports::Fixed(&[PortInfo { name: "in", msg_type: Some(Header::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[]),
+    trigger: Trigger::Inputs,
 };
 
 /// The n-th message of a counter.

@@ -9,7 +9,9 @@ use graspflow_schemas::graspflow_msgs::{
 };
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
-use graspflow_sdk::{receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo};
+use graspflow_sdk::{
+    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -32,6 +34,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "timing", msg_type: Some(TrajectoryTiming::TYPE_NAME) },
     ]),
     outputs: Ports::Fixed(&[PortInfo { name: "grasp_request", msg_type: Some(GraspRequest::TYPE_NAME) }]),
+    trigger: Trigger::Clock,
 };
 
 const WAIT: Duration = Duration::from_millis(10);
@@ -229,7 +232,7 @@ fn setups(ctx: &Context, settings: &Settings) -> Result<Vec<TrialSetup>, NodeErr
     let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
     let mode: PlacementMode =
         settings.placement.parse().map_err(|err: String| fail(format!("parameter placement: {err}")))?;
-    let urdf: PathBuf = ctx.param_or("urdf", default_urdf())?;
+    let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| fail(format!("parameter urdf: {err}")))?;
     plan_trials(&pepper, mode, settings.count, settings.seed).map_err(|err| fail(err.to_string()))
 }

@@ -1,11 +1,11 @@
 //! Trial set-ups are seeded and inside the reachable band; the report adds outcomes up.
 
-use graspflow_robot::{default_urdf, Arm, Pepper};
+use graspflow_robot::{Arm, Pepper};
 use graspflow_sim::scene::{marked_positions, REACH_ABS_Y_M, REACH_X_M};
 use graspflow_trials::{plan_trials, Outcome, PlacementMode, Tally};
 
 fn pepper() -> Pepper {
-    Pepper::load(&default_urdf()).expect("committed URDF")
+    Pepper::load_default().expect("committed URDF")
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! committed Pepper.
 
 use graspflow_executor::ArmLimits;
-use graspflow_robot::{default_urdf, Arm, Pepper};
+use graspflow_robot::{Arm, Pepper};
 use graspflow_schemas::builtin_interfaces::{Duration, Time};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
@@ -13,7 +13,7 @@ pub const GOAL: [f64; 6] = [0.5, 0.2, -1.1, -0.8, 0.1, 0.9];
 pub const DURATION_SECS: f64 = 2.0;
 
 pub fn limits() -> [ArmLimits; 2] {
-    let pepper = Pepper::load(&default_urdf()).expect("committed URDF");
+    let pepper = Pepper::load_default().expect("committed URDF");
     ArmLimits::both(&pepper).expect("both arms")
 }
 
