@@ -4,9 +4,11 @@
 //! (written into the scratch home's cache, nowhere near the checkout). `.ci/run` also installs it
 //! with `cargo install` and runs it the same way.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const BUILT: &str = env!("CARGO_BIN_EXE_graspflow");
 const DEADLINE: Duration = Duration::from_secs(300);
@@ -44,16 +46,8 @@ impl Installed {
         for (key, value) in extra_env {
             command.env(key, value);
         }
-        let mut child = command.spawn().expect("run the installed binary");
-        let deadline = Instant::now() + DEADLINE;
-        while child.try_wait().expect("wait").is_none() {
-            if Instant::now() >= deadline {
-                let _ = child.kill();
-                panic!("graspflow {args:?} did not end within {DEADLINE:?}");
-            }
-            std::thread::sleep(Duration::from_millis(100));
-        }
-        child.wait_with_output().expect("output")
+        let child = command.spawn().expect("run the installed binary");
+        common::finish(child, &format!("graspflow {args:?}"), DEADLINE)
     }
 }
 

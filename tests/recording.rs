@@ -4,8 +4,10 @@
 //! killed with SIGKILL leaves a file that still reads, and `mcap recover` completes it.
 
 use graspflow_recording::Recording;
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
@@ -32,22 +34,9 @@ fn isolate(text: &str, dir: &Path, prefix: &str, bus_prefix: &str) -> PathBuf {
     path
 }
 
-/// Waits for `child` up to the deadline, killing it if it overruns.
-fn finish(mut child: Child, what: &str) -> Output {
-    let deadline = Instant::now() + DEADLINE;
-    while child.try_wait().expect("wait").is_none() {
-        if Instant::now() >= deadline {
-            let _ = child.kill();
-            panic!("{what} did not end within {DEADLINE:?}");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    child.wait_with_output().expect("output")
-}
-
 fn graspflow(args: &[&str], what: &str) -> Output {
     let child = Command::new(GRASPFLOW).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn();
-    finish(child.expect("spawn graspflow"), what)
+    common::finish(child.expect("spawn graspflow"), what, DEADLINE)
 }
 
 fn last_json(output: &Output) -> serde_json::Value {

@@ -6,6 +6,8 @@
 
 use nix::sys::signal::{kill, Signal};
 use nix::unistd::Pid;
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -54,7 +56,7 @@ impl Scratch {
 
     fn graspflow(&self, args: &[&str]) -> Output {
         let child = self.command().args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn();
-        finish(child.expect("spawn graspflow"), &args.join(" "))
+        common::finish(child.expect("spawn graspflow"), &args.join(" "), DEADLINE)
     }
 
     /// The registry's entries as `ps --json` prints them, once `count` pipelines have every node running.
@@ -84,18 +86,6 @@ impl Drop for Scratch {
 
 fn path(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
-}
-
-fn finish(mut child: Child, what: &str) -> Output {
-    let deadline = Instant::now() + DEADLINE;
-    while child.try_wait().expect("wait").is_none() {
-        if Instant::now() >= deadline {
-            let _ = child.kill();
-            panic!("{what} did not end within {DEADLINE:?}");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    child.wait_with_output().expect("output")
 }
 
 fn stop(mut child: Child) {
