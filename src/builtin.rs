@@ -2,6 +2,7 @@
 //! them from any folder: `graspflow run grasp_sim`. A file path always wins over a built-in name.
 
 use anyhow::{bail, Result};
+use graspflow_launch::Graph;
 use std::path::{Path, PathBuf};
 
 /// One built-in pipeline: the stem of its file in `pipelines/`, and its text.
@@ -56,6 +57,25 @@ pub fn find(name: &Path) -> Option<&'static Builtin> {
     let name = name.strip_prefix(LABEL_DIR).unwrap_or(name).to_str()?;
     let name = name.strip_suffix(".yaml").unwrap_or(name);
     PIPELINES.iter().find(|p| p.name == name)
+}
+
+/// A pipeline file, or the name of a pipeline built into the binary (`graspflow pipelines`).
+pub fn load(file: &Path, overrides: &[String]) -> Result<Graph> {
+    let catalog = crate::programs::catalog();
+    if !file.exists() {
+        if let Some(builtin) = find(file) {
+            return Ok(graspflow_launch::load_text(&builtin.label(), builtin.text, overrides, &catalog)?);
+        }
+        if let Some(builtin) = file.file_name().and_then(|name| find(Path::new(name))) {
+            bail!(
+                "{}: no such file; {:?} is also a pipeline built into graspflow: `graspflow run {}`",
+                file.display(),
+                builtin.name,
+                builtin.name
+            );
+        }
+    }
+    Ok(graspflow_launch::load(file, overrides, &catalog)?)
 }
 
 pub fn names() -> String {

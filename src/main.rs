@@ -1,6 +1,7 @@
 //! `graspflow`: the command line. Each command's arguments live beside its code, in the module
 //! that runs it; this file only names the commands.
 
+mod args;
 mod builtin;
 mod catalog_cmds;
 mod child;

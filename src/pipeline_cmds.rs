@@ -1,30 +1,12 @@
 //! `graspflow run`, `validate` and `graph`: the pipeline commands.
 
-use crate::{builtin, programs};
+use crate::args::seconds;
+use crate::builtin::load;
 use anyhow::{bail, Result};
 use graspflow_launch::{Graph, RunOptions, StopReason};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
-
-/// A pipeline file, or the name of a pipeline built into the binary (`graspflow pipelines`).
-pub fn load(file: &Path, overrides: &[String]) -> Result<Graph> {
-    let catalog = programs::catalog();
-    if !file.exists() {
-        if let Some(builtin) = builtin::find(file) {
-            return Ok(graspflow_launch::load_text(&builtin.label(), builtin.text, overrides, &catalog)?);
-        }
-        if let Some(builtin) = file.file_name().and_then(|name| builtin::find(Path::new(name))) {
-            bail!(
-                "{}: no such file; {:?} is also a pipeline built into graspflow: `graspflow run {}`",
-                file.display(),
-                builtin.name,
-                builtin.name
-            );
-        }
-    }
-    Ok(graspflow_launch::load(file, overrides, &catalog)?)
-}
 
 /// Check a pipeline file: exit 0 with a summary, or 1 with every error as file:line:column.
 #[derive(clap::Args, Debug)]
@@ -187,12 +169,6 @@ impl RunArgs {
             registry: graspflow_launch::registry_dir(),
         })
     }
-}
-
-/// A flag's seconds as a duration; a negative or non-finite value is an error naming the flag.
-pub fn seconds(flag: &str, secs: f64) -> Result<Duration> {
-    Duration::try_from_secs_f64(secs)
-        .map_err(|_| anyhow::anyhow!("{flag} must be a number of seconds, 0 or more, not {secs}"))
 }
 
 fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {

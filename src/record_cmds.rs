@@ -30,17 +30,16 @@ impl RecordArgs {
     pub fn run(self) -> Result<()> {
         let found = self.target.resolve_waiting(Duration::from_secs(20))?;
         let graph = match &found.running {
-            Some(running) => crate::pipeline_cmds::load(&running.file, &running.overrides)
+            Some(running) => crate::builtin::load(&running.file, &running.overrides)
                 .with_context(|| format!("loading the running pipeline {:?} again", running.name))?,
             None => match self.target.pipeline_file() {
-                Some(file) => crate::pipeline_cmds::load(file, &[])?,
+                Some(file) => crate::builtin::load(file, &[])?,
                 None => bail!(
                     "with --connect, name the pipeline's file with --pipeline FILE: its topics and types"
                 ),
             },
         };
-        let duration =
-            self.duration_secs.map(|secs| crate::pipeline_cmds::seconds("--for", secs)).transpose()?;
+        let duration = self.duration_secs.map(|secs| crate::args::seconds("--for", secs)).transpose()?;
         record(&graph, &found.bus("record"), &self.output, &self.topics, duration)
     }
 }

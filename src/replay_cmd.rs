@@ -164,7 +164,7 @@ fn apart(mut graph: Graph) -> Result<Graph> {
 }
 
 fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
-    let mut graph = apart(crate::pipeline_cmds::load(&args.pipeline, &args.overrides)?)?;
+    let mut graph = apart(crate::builtin::load(&args.pipeline, &args.overrides)?)?;
     let ids: BTreeSet<String> = graph.nodes.iter().map(|n| n.id.clone()).collect();
     for id in args.replace.iter().chain(&args.keep) {
         if !ids.contains(id) {

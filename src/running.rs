@@ -115,7 +115,7 @@ impl Target {
         let Some(name) = &self.pipeline else { return Ok(None) };
         let is_running_name = graspflow_launch::registry::running().iter().any(|p| &p.name == name);
         match self.pipeline_file() {
-            Some(file) if !is_running_name => Ok(Some(crate::pipeline_cmds::load(file, &[])?.bus.prefix)),
+            Some(file) if !is_running_name => Ok(Some(crate::builtin::load(file, &[])?.bus.prefix)),
             _ => Ok(None),
         }
     }

@@ -14,6 +14,7 @@ mod overrides;
 mod process;
 pub mod raw;
 pub mod registry;
+mod rendezvous;
 mod supervise;
 mod validate;
 
@@ -21,9 +22,8 @@ pub use diagnostic::{Diagnostic, PipelineError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 pub use raw::{OnExit, RestartPolicy};
 pub use registry::{registry_dir, RunningNode, RunningPipeline};
-pub use supervise::{
-    free_local_endpoint, run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason,
-};
+pub use rendezvous::free_local_endpoint;
+pub use supervise::{run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason};
 
 use graspflow_sdk::ProgramInfo;
 use std::path::Path;

@@ -103,6 +103,17 @@ fn alive(pid: i32) -> bool {
     !matches!(kill(Pid::from_raw(pid), None), Err(nix::errno::Errno::ESRCH))
 }
 
+/// Fails if a live pipeline of the same host already uses `prefix`.
+pub fn check_prefix_free(dir: &Path, prefix: &str, host: Option<&str>) -> Result<(), RegistryError> {
+    match running_in(dir).into_iter().find(|o| o.prefix == prefix && o.host.as_deref() == host) {
+        Some(other) => {
+            let file = dir.join(format!("{}.json", other.pid));
+            Err(RegistryError::PrefixInUse { prefix: other.prefix, name: other.name, pid: other.pid, file })
+        }
+        None => Ok(()),
+    }
+}
+
 /// A launcher's own entry: written on creation and on every [`Registration::update`], removed
 /// on drop.
 #[derive(Debug)]
@@ -116,17 +127,7 @@ impl Registration {
     pub fn create(dir: &Path, entry: RunningPipeline) -> Result<Self, RegistryError> {
         let io = |source| RegistryError::Io { path: dir.to_path_buf(), source };
         create_private_dir(dir).map_err(io)?;
-        if let Some(other) =
-            running_in(dir).into_iter().find(|o| o.prefix == entry.prefix && o.host == entry.host)
-        {
-            let file = dir.join(format!("{}.json", other.pid));
-            return Err(RegistryError::PrefixInUse {
-                prefix: other.prefix,
-                name: other.name,
-                pid: other.pid,
-                file,
-            });
-        }
+        check_prefix_free(dir, &entry.prefix, entry.host.as_deref())?;
         let registration = Self { path: dir.join(format!("{}.json", entry.pid)), entry };
         registration.write()?;
         Ok(registration)
@@ -162,4 +163,39 @@ fn create_private_dir(dir: &Path) -> std::io::Result<()> {
 pub fn now_unix_nanos() -> u64 {
     let since_epoch = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     u64::try_from(since_epoch.as_nanos()).unwrap_or(u64::MAX)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(prefix: &str, host: Option<&str>) -> RunningPipeline {
+        RunningPipeline {
+            name: "test".into(),
+            prefix: prefix.into(),
+            file: PathBuf::from("test.yaml"),
+            overrides: Vec::new(),
+            host: host.map(String::from),
+            endpoints: vec!["tcp/127.0.0.1:1".into()],
+            iceoryx2: Default::default(),
+            pid: std::process::id(),
+            started_unix_nanos: now_unix_nanos(),
+            run_dir: PathBuf::from("runs"),
+            nodes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_live_entry_takes_its_prefix_on_its_host_only_and_goes_on_drop() {
+        let dir = std::env::temp_dir().join(format!("gf-test-registry-{}", std::process::id()));
+        let registration = Registration::create(&dir, entry("taken", None)).expect("register");
+        assert_eq!(running_in(&dir), vec![registration.entry.clone()]);
+        let err = check_prefix_free(&dir, "taken", None).expect_err("taken");
+        assert!(err.to_string().contains("is taken by pipeline \"test\""), "{err}");
+        assert!(check_prefix_free(&dir, "taken", Some("robot")).is_ok(), "another host's part");
+        assert!(check_prefix_free(&dir, "free", None).is_ok());
+        drop(registration);
+        assert!(running_in(&dir).is_empty(), "the entry goes with its registration");
+        std::fs::remove_dir_all(&dir).expect("clean up");
+    }
 }

@@ -6,7 +6,8 @@ use crate::graph::{Graph, GraphNode};
 use crate::process::{spawn, NodeProcess};
 use crate::raw::{OnExit, RestartPolicy};
 use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, RunningPipeline};
-use graspflow_transport::{BusConfig, ZenohConfig, ZenohMode, ZenohRouter};
+use crate::rendezvous::{node_bus, start_router};
+
 use nix::sys::signal::Signal;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -16,9 +17,6 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 const TICK: Duration = Duration::from_millis(20);
-/// Free ports tried for the rendezvous before giving up (another process may take one between
-/// the probe and the router's bind).
-const PORT_ATTEMPTS: usize = 5;
 
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -118,6 +116,7 @@ pub fn run_until(
     stop: Arc<AtomicBool>,
 ) -> Result<RunSummary, LaunchError> {
     register_signals(&stop)?;
+    crate::registry::check_prefix_free(&options.registry, &graph.bus.prefix, options.host.as_deref())?;
     let router = start_router(&graph.bus.zenoh)?;
     tracing::info!(endpoints = ?router.endpoints(), "zenoh rendezvous listening");
     let mut nodes = prepare(graph, options, router.endpoints())?;
@@ -159,34 +158,6 @@ fn register_signals(stop: &Arc<AtomicBool>) -> Result<(), LaunchError> {
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> LaunchError + '_ {
     move |source| LaunchError::Io { path: path.display().to_string(), source }
-}
-
-/// The launcher's router, listening where the pipeline's `bus.zenoh.listen` says, or on a free
-/// loopback port (taps find it through the registry), so that several graphs run side by side.
-fn start_router(zenoh: &ZenohConfig) -> Result<ZenohRouter, LaunchError> {
-    if !zenoh.listen.is_empty() {
-        return Ok(ZenohRouter::start(zenoh)?);
-    }
-    let mut attempt = 1;
-    loop {
-        let config = ZenohConfig {
-            listen: vec![free_local_endpoint().map_err(io_error(Path::new("127.0.0.1:0")))?],
-            ..zenoh.clone()
-        };
-        match ZenohRouter::start(&config) {
-            Err(err) if attempt < PORT_ATTEMPTS => {
-                tracing::debug!("rendezvous {:?}: {err}; trying another port", config.listen);
-                attempt += 1;
-            }
-            result => return Ok(result?),
-        }
-    }
-}
-
-/// A TCP endpoint on loopback whose port was free a moment ago.
-pub fn free_local_endpoint() -> std::io::Result<String> {
-    let port = std::net::TcpListener::bind(("127.0.0.1", 0))?.local_addr()?.port();
-    Ok(format!("tcp/127.0.0.1:{port}"))
 }
 
 /// What the registry says of this run before its nodes start.
@@ -235,16 +206,6 @@ fn running_node(s: &Supervised) -> RunningNode {
         started_unix_nanos: s.process.as_ref().map(|_| s.started_unix_nanos),
         state,
     }
-}
-
-/// Nodes are zenoh clients of their launcher's router; the routers reach each other (another
-/// host's launcher) through the pipeline's `connect` endpoints.
-fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
-    let mut bus = bus.clone();
-    bus.zenoh.mode = ZenohMode::Client;
-    bus.zenoh.listen.clear();
-    bus.zenoh.connect = rendezvous.to_vec();
-    bus
 }
 
 /// Writes each node's spec and opens its log file.
