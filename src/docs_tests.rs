@@ -1,23 +1,39 @@
 //! The manual does not rot: every `graspflow` command in a fenced `sh` block of `docs/` and of
-//! the README parses with this binary's command line, as `graspflow <cmd> --help` would accept it.
+//! the README, and every `$ graspflow ...` prompt line of a transcript block, parses with this
+//! binary's command line, as `graspflow <cmd> --help` would accept it.
 
 use super::Cli;
 use clap::Parser;
 use std::path::{Path, PathBuf};
 
-/// The commands of the `sh` blocks of a Markdown text: lines (joined where they end in `\`),
-/// comments and a `$ ` prompt removed, from `graspflow` or `cargo run --release --` on.
+/// Where a line of Markdown is.
+#[derive(Clone, Copy, PartialEq)]
+enum Block {
+    Prose,
+    Sh,
+    Other,
+}
+
+/// The commands of a Markdown text: each line of an `sh` block and each `$ ` prompt line of any
+/// other block (joined where they end in `\`, comments and the prompt removed), from `graspflow`
+/// or `cargo run --release --` on.
 fn commands(markdown: &str) -> Vec<String> {
     let mut found = Vec::new();
-    let mut in_sh = false;
+    let mut block = Block::Prose;
     let mut pending = String::new();
     for line in markdown.lines() {
         let trimmed = line.trim();
-        if trimmed.starts_with("```") {
-            in_sh = trimmed == "```sh";
+        if let Some(info) = trimmed.strip_prefix("```") {
+            block = match (block, info) {
+                (Block::Prose, "sh") => Block::Sh,
+                (Block::Prose, _) => Block::Other,
+                _ => Block::Prose,
+            };
             continue;
         }
-        if !in_sh {
+        let is_command = block == Block::Sh
+            || (block == Block::Other && (trimmed.starts_with("$ ") || !pending.is_empty()));
+        if !is_command {
             continue;
         }
         let code = trimmed.split(" #").next().unwrap_or("").trim_start_matches("$ ").trim();
@@ -115,9 +131,9 @@ fn every_command_of_the_manual_parses() {
 
 #[test]
 fn the_extraction_finds_commands_and_a_wrong_one_fails() {
-    let markdown = "```sh\n$ graspflow topic echo /marker --count 3 | head   # a comment\ncargo run --release -- run \\\n    grasp_sim\n```\n```\ngraspflow not-sh\n```\n";
+    let markdown = "```sh\n$ graspflow topic echo /marker --count 3 | head   # a comment\ncargo run --release -- run \\\n    grasp_sim\n```\n```\ngraspflow not-a-prompt\n$ graspflow ps\nprinted output\n```\n";
     let found = commands(markdown);
-    assert_eq!(found, ["graspflow topic echo /marker --count 3", "graspflow run grasp_sim"]);
+    assert_eq!(found, ["graspflow topic echo /marker --count 3", "graspflow run grasp_sim", "graspflow ps"]);
     assert!(Cli::try_parse_from(words("graspflow topic echo /marker --count 3")).is_ok());
     assert!(Cli::try_parse_from(words("graspflow topic echo /marker --cuont 3")).is_err());
     assert_eq!(words(r#"graspflow topic pub /estop std_msgs/msg/Bool '{"data": true}'"#).len(), 6);
