@@ -93,7 +93,7 @@ impl Target {
     /// Every running graph this target may mean (all of them when it names none).
     pub fn candidates(&self) -> Result<Vec<RunningPipeline>> {
         let mut running = graspflow_launch::registry::running();
-        if let Some(prefix) = self.prefix_wanted()? {
+        if let Some(prefix) = self.prefix_wanted(&running)? {
             running.retain(|p| p.prefix == prefix);
         } else if let Some(name) = &self.pipeline {
             running.retain(|p| &p.name == name);
@@ -108,12 +108,12 @@ impl Target {
     }
 
     /// The prefix asked for: `--prefix`, or the prefix of the file `--pipeline` names.
-    fn prefix_wanted(&self) -> Result<Option<String>> {
+    fn prefix_wanted(&self, running: &[RunningPipeline]) -> Result<Option<String>> {
         if self.prefix.is_some() {
             return Ok(self.prefix.clone());
         }
         let Some(name) = &self.pipeline else { return Ok(None) };
-        let is_running_name = graspflow_launch::registry::running().iter().any(|p| &p.name == name);
+        let is_running_name = running.iter().any(|p| &p.name == name);
         match self.pipeline_file() {
             Some(file) if !is_running_name => Ok(Some(crate::builtin::load(file, &[])?.bus.prefix)),
             _ => Ok(None),
