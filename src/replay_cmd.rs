@@ -214,12 +214,7 @@ fn replay(args: &ReplayArgs, pace: Pace) -> Result<()> {
         eprintln!("warning: {}: {damage}", args.recording.display());
     }
     let plan = plan(args, &recording)?;
-    let found = Found {
-        prefix: plan.graph.bus.prefix.clone(),
-        endpoints: plan.graph.bus.zenoh.listen.clone(),
-        iceoryx2: plan.graph.bus.iceoryx2.clone(),
-        running: None,
-    };
+    let found = Found::of_graph(&plan.graph);
     let names = |topics: &[ReplayTopic]| topics.iter().map(|t| t.topic.name.clone()).collect::<Vec<_>>();
     eprintln!(
         "replaying {} into {:?} (nodes {:?}); inputs {:?}, outputs {:?}",

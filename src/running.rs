@@ -42,6 +42,16 @@ impl Found {
         }
     }
 
+    /// A graph this process launches itself (a replay's).
+    pub fn of_graph(graph: &graspflow_launch::Graph) -> Self {
+        Self {
+            prefix: graph.bus.prefix.clone(),
+            endpoints: graph.bus.zenoh.listen.clone(),
+            iceoryx2: graph.bus.iceoryx2.clone(),
+            running: None,
+        }
+    }
+
     /// A zenoh client of the graph's rendezvous (and its host's iceoryx2 services).
     pub fn bus(&self, name: &str) -> Bus {
         let mut config = BusConfig { prefix: self.prefix.clone(), ..Default::default() };
@@ -65,12 +75,7 @@ impl Target {
                 running: None,
             });
         }
-        let mut candidates = self.candidates()?;
-        match candidates.len() {
-            1 => Ok(Found::of(candidates.remove(0))),
-            0 => bail!("{}", self.none_running()),
-            _ => bail!("{}", several(&candidates)),
-        }
+        self.pick(self.candidates()?)
     }
 
     /// [`Self::resolve`], waiting up to `patience` for a graph that is still starting (a
@@ -78,15 +83,24 @@ impl Target {
     pub fn resolve_waiting(&self, patience: std::time::Duration) -> Result<Found> {
         let deadline = std::time::Instant::now() + patience;
         let names_one = self.pipeline.is_some() || self.prefix.is_some();
+        if self.connects() {
+            return self.resolve();
+        }
         loop {
-            match self.resolve() {
-                Err(_)
-                    if names_one && std::time::Instant::now() < deadline && self.candidates()?.is_empty() =>
-                {
-                    std::thread::sleep(std::time::Duration::from_millis(100));
-                }
-                result => return result,
+            let candidates = self.candidates()?;
+            if !(candidates.is_empty() && names_one && std::time::Instant::now() < deadline) {
+                return self.pick(candidates);
             }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    }
+
+    /// The one of `candidates`, or an error that lists what runs.
+    pub fn pick(&self, mut candidates: Vec<RunningPipeline>) -> Result<Found> {
+        match candidates.len() {
+            1 => Ok(Found::of(candidates.remove(0))),
+            0 => bail!("{}", self.none_running()),
+            _ => bail!("{}", several(&candidates)),
         }
     }
 
@@ -99,6 +113,11 @@ impl Target {
             running.retain(|p| &p.name == name);
         }
         Ok(running)
+    }
+
+    /// Whether the target names a rendezvous itself (`--connect`), skipping the registry.
+    pub fn connects(&self) -> bool {
+        self.connect.is_some()
     }
 
     /// The pipeline file (or built-in pipeline) `--pipeline` names, if it names one.

@@ -127,9 +127,12 @@ impl Tap {
 
 /// The topics of the chosen graph; with several running and none chosen, of each in turn.
 pub fn list(tap: &Tap) -> Result<()> {
+    if tap.target.connects() {
+        return list_one(&tap.target.resolve()?);
+    }
     let candidates = tap.target.candidates()?;
     if candidates.len() < 2 {
-        return list_one(&tap.target.resolve()?);
+        return list_one(&tap.target.pick(candidates)?);
     }
     for running in candidates {
         println!("pipeline {} (prefix {}, {}):", running.name, running.prefix, running.endpoints.join(" "));
@@ -165,10 +168,11 @@ fn tap(
     duration: Option<f64>,
     mut each: impl FnMut(&RawSample) -> Result<()>,
 ) -> Result<()> {
+    let duration = duration.map(|secs| crate::args::seconds("--for", secs)).transpose()?;
     let bus = target.bus()?;
     let mut subscribers = target.subscribe(&bus, topic)?;
     let stop = graspflow_sdk::stop_on_signals()?;
-    let deadline = duration.map(|secs| Instant::now() + Duration::from_secs_f64(secs));
+    let deadline = duration.map(|d| Instant::now() + d);
     // Watching two backends, wait briefly on each in turn, so a sample is timed when it comes.
     let wait = if subscribers.len() > 1 { Duration::from_millis(1) } else { POLL };
     let mut seen = 0;

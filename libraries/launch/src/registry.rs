@@ -129,16 +129,12 @@ impl Registration {
         create_private_dir(dir).map_err(io)?;
         check_prefix_free(dir, &entry.prefix, entry.host.as_deref())?;
         let registration = Self { path: dir.join(format!("{}.json", entry.pid)), entry };
-        registration.write()?;
+        registration.update()?;
         Ok(registration)
     }
 
-    /// Writes the entry again (after its nodes changed), atomically.
+    /// Writes the entry (again, after its nodes changed), atomically.
     pub fn update(&self) -> Result<(), RegistryError> {
-        self.write()
-    }
-
-    fn write(&self) -> Result<(), RegistryError> {
         let io = |source| RegistryError::Io { path: self.path.clone(), source };
         let text = serde_json::to_vec_pretty(&self.entry).map_err(|e| io(e.into()))?;
         let partial = self.path.with_extension("json.partial");
