@@ -89,6 +89,8 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             arm: ARM_RIGHT,
             inference_secs: 0.00023,
             frame_to_trajectory_secs: 0.0019,
+            clamped_values: 0,
+            projected_points: 0,
         })?,
         one(ExecutionStatus {
             header: header(),

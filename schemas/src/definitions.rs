@@ -138,6 +138,10 @@ uint8 arm
 float64 inference_secs
 # From the camera frame's stamp to the trajectory's publication, seconds.
 float64 frame_to_trajectory_secs
+# Generated joint values bounded to the range the network was trained on (0: none).
+uint32 clamped_values
+# Generated points whose elbow roll was moved inside the anti-collision range (0: none).
+uint32 projected_points
 "
     };
 }

@@ -110,6 +110,10 @@ pub struct TrajectoryTiming {
     pub arm: u8,
     pub inference_secs: f64,
     pub frame_to_trajectory_secs: f64,
+    /// Generated joint values bounded to the trained range; non-zero flags an extrapolating model.
+    pub clamped_values: u32,
+    /// Generated points whose elbow roll was projected inside the anti-collision range.
+    pub projected_points: u32,
 }
 
 impl Message for TrajectoryTiming {

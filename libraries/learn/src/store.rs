@@ -145,6 +145,12 @@ impl TrajectoryModel {
     /// where demonstrations end at the limit itself, the network would otherwise extrapolate
     /// past it.
     pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
+        self.generate_flagged(features, start).0
+    }
+
+    /// [`Self::generate`], and how many generated joint values had to be bounded to the trained
+    /// range: a model that needs it often is extrapolating, which callers should report.
+    pub fn generate_flagged(&self, features: &[f64; 4], start: &Point) -> ([Point; POINTS], usize) {
         let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
         let normalised = |point: &Point| -> [f32; INPUTS] {
             let raw = |i: usize| if i < features.len() { features[i] } else { point[i - features.len()] };
@@ -158,6 +164,15 @@ impl TrajectoryModel {
             Mode::OneToMany => self.fused.forward(&first),
             Mode::SequenceToSequence => self.fused.run(&first, |output| normalised(&denormalised(output))),
         };
-        std::array::from_fn(|k| if k == 0 { *start } else { denormalised(&generated[k - 1]) })
+        let clamped = generated
+            .iter()
+            .flat_map(|output| output.iter().enumerate())
+            .filter(|(j, v)| {
+                let raw = output_norm.invert(*j, f64::from(**v));
+                raw != output_norm.invert_within(*j, f64::from(**v))
+            })
+            .count();
+        let points = std::array::from_fn(|k| if k == 0 { *start } else { denormalised(&generated[k - 1]) });
+        (points, clamped)
     }
 }

@@ -25,6 +25,10 @@ pub struct ExecutorConfig {
     pub settle_secs: f64,
     /// Execute only after a request (true when the node has a `grasp_request` input).
     pub require_request: bool,
+    /// After the goal, close the hand to this opening (0 closed .. 1 open) over `close_secs`:
+    /// the grasp. `None` leaves the hand where the trajectory put it.
+    pub close_hand_to: Option<f64>,
+    pub close_secs: f64,
 }
 
 impl Default for ExecutorConfig {
@@ -37,6 +41,8 @@ impl Default for ExecutorConfig {
             watchdog_secs: 0.1,
             settle_secs: 0.5,
             require_request: false,
+            close_hand_to: None,
+            close_secs: 0.6,
         }
     }
 }
@@ -53,11 +59,22 @@ pub enum Output {
     Stop(Vec<String>),
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// Following the generated trajectory to its goal.
+    Reach,
+    /// Closing the hand at the goal.
+    Close,
+}
+
 #[derive(Debug)]
 struct Running {
     plan: Plan,
+    phase: Phase,
     started_secs: f64,
     max_error_rad: f64,
+    /// The last set-point sent: what a fault holds when the measurement cannot be trusted.
+    last_setpoint: Vec<f64>,
 }
 
 #[derive(Debug)]
@@ -80,7 +97,13 @@ impl Executor {
         self.running.is_some()
     }
 
+    /// A measured state. While executing, a joint of the motion that is missing from it or not
+    /// finite is a sensor fault: the motion stops, held at the last set-point.
     pub fn on_joint_state(&mut self, now_secs: f64, state: JointState) -> Vec<Output> {
+        if let Some(fault) = self.running.as_ref().and_then(|r| sensor_fault(&r.plan.joint_names, &state)) {
+            self.measured = None;
+            return self.abort(fault);
+        }
         let error = self.running.as_mut().map(|running| {
             let desired = running.plan.at(now_secs - running.started_secs);
             let error = tracking_error(&running.plan.joint_names, &desired, &state);
@@ -148,10 +171,16 @@ impl Executor {
     fn start(&mut self, now_secs: f64, plan: Plan) -> Vec<Output> {
         let header = Header::new(plan.frame_stamp, "");
         let executing = status(Some(plan.arm), &header, EXECUTION_EXECUTING, "", 0.0);
-        let mut outputs = vec![Output::Status(executing), Output::Start(plan.clone())];
-        self.running = Some(Running { plan, started_secs: now_secs, max_error_rad: 0.0 });
-        outputs.extend(self.tick(now_secs));
+        let mut outputs = vec![Output::Status(executing)];
+        outputs.extend(self.begin(now_secs, plan, Phase::Reach, 0.0));
         outputs
+    }
+
+    fn begin(&mut self, now_secs: f64, plan: Plan, phase: Phase, max_error_rad: f64) -> Vec<Output> {
+        let last_setpoint = plan.positions.first().cloned().unwrap_or_default();
+        let outputs = vec![Output::Start(plan.clone())];
+        self.running = Some(Running { plan, phase, started_secs: now_secs, max_error_rad, last_setpoint });
+        outputs.into_iter().chain(self.tick(now_secs)).collect()
     }
 
     /// One control period: the next set-point, or the end of the motion, or a watchdog stop.
@@ -164,21 +193,33 @@ impl Executor {
         let t_secs = now_secs - running.started_secs;
         let duration_secs = running.plan.duration_secs();
         if t_secs >= duration_secs {
-            return self.finish(t_secs - duration_secs);
+            return self.finish(now_secs, t_secs - duration_secs);
         }
-        vec![Output::Command(command(&running.plan.joint_names, &running.plan.at(t_secs)))]
+        let setpoint = running.plan.at(t_secs);
+        self.send(setpoint)
     }
 
-    /// After the last point: success once the goal is reached, abort after `goal_time_secs`.
-    fn finish(&mut self, late_secs: f64) -> Vec<Output> {
+    /// A set-point for the running plan, remembered as the one a fault holds.
+    fn send(&mut self, setpoint: Vec<f64>) -> Vec<Output> {
+        let Some(running) = self.running.as_mut() else { return Vec::new() };
+        running.last_setpoint.clone_from(&setpoint);
+        vec![Output::Command(command(&running.plan.joint_names, &setpoint))]
+    }
+
+    /// After the last point: the goal reached, the hand closes (if configured) and the motion
+    /// succeeds; the goal not reached within `goal_time_secs` aborts.
+    fn finish(&mut self, now_secs: f64, late_secs: f64) -> Vec<Output> {
         let Some(running) = &self.running else { return Vec::new() };
-        let goal = running.plan.goal();
-        let error = self
-            .measured
-            .as_ref()
-            .map_or(f64::INFINITY, |(_, state)| tracking_error(&running.plan.joint_names, goal, state));
-        let mut outputs = vec![Output::Command(command(&running.plan.joint_names, goal))];
+        let goal = running.plan.goal().to_vec();
+        let error = self.goal_error(running);
+        let mut outputs = self.send(goal);
+        let Some(running) = &self.running else { return outputs };
         if error <= self.config.goal_tolerance_rad {
+            if let Some(close) = self.closing_plan(running) {
+                let max_error_rad = running.max_error_rad;
+                outputs.extend(self.begin(now_secs, close, Phase::Close, max_error_rad));
+                return outputs;
+            }
             let done = status(
                 Some(running.plan.arm),
                 &header_of(&running.plan),
@@ -197,18 +238,55 @@ impl Executor {
         outputs
     }
 
-    /// Stops the motion in progress (a violation, or the robot backend failed): holds the arm at
-    /// its measured positions and reports why.
+    /// How far the measured arm is from the goal; while closing, the hand is left out, since a
+    /// hand closing on a cube stalls short of its set-point.
+    fn goal_error(&self, running: &Running) -> f64 {
+        let Some((_, state)) = &self.measured else { return f64::INFINITY };
+        let closing = running.phase == Phase::Close;
+        let (names, goal): (Vec<String>, Vec<f64>) = running
+            .plan
+            .joint_names
+            .iter()
+            .zip(running.plan.goal())
+            .filter(|(name, _)| !(closing && name.ends_with("Hand")))
+            .map(|(name, want)| (name.clone(), *want))
+            .unzip();
+        tracking_error(&names, &goal, state)
+    }
+
+    /// The hand closing at the reached goal, when configured and the plan moves a hand.
+    fn closing_plan(&self, running: &Running) -> Option<Plan> {
+        let closed = self.config.close_hand_to?;
+        let hand = running.plan.joint_names.iter().position(|name| name.ends_with("Hand"))?;
+        if running.phase == Phase::Close {
+            return None;
+        }
+        let open = running.plan.goal().to_vec();
+        let mut shut = open.clone();
+        shut[hand] = closed;
+        Some(Plan {
+            times_secs: vec![0.0, self.config.close_secs],
+            positions: vec![open, shut],
+            ..running.plan.clone()
+        })
+    }
+
+    /// Stops the motion in progress (a violation, a sensor fault, or the robot backend failed):
+    /// holds the arm at its measured positions (at the last set-point when a measurement is
+    /// missing or not finite) and reports why.
     pub fn abort(&mut self, reason: String) -> Vec<Output> {
         let Some(running) = self.running.take() else { return Vec::new() };
         tracing::warn!(arm = ?running.plan.arm, "aborted: {reason}");
         let mut outputs = vec![Output::Stop(running.plan.joint_names.clone())];
-        if let Some((_, state)) = &self.measured {
-            let names = &running.plan.joint_names;
-            let held: Option<Vec<f64>> = names.iter().map(|name| state.position_of(name)).collect();
-            if let Some(held) = held {
-                outputs.push(Output::Command(command(names, &held)));
-            }
+        let names = &running.plan.joint_names;
+        let measured: Option<Vec<f64>> = self
+            .measured
+            .as_ref()
+            .and_then(|(_, state)| names.iter().map(|name| state.position_of(name)).collect());
+        let held =
+            measured.filter(|held| held.iter().all(|v| v.is_finite())).unwrap_or(running.last_setpoint);
+        if held.len() == names.len() && held.iter().all(|v| v.is_finite()) {
+            outputs.push(Output::Command(command(names, &held)));
         }
         let header = header_of(&running.plan);
         outputs.push(Output::Status(status(
@@ -226,13 +304,26 @@ fn header_of(plan: &Plan) -> Header {
     Header::new(plan.frame_stamp, "")
 }
 
-/// The largest gap between `desired` and the measured positions of `names`.
+/// The largest gap between `desired` and the measured positions of `names`; infinite when one is
+/// missing or not finite (`f64::max` would drop a NaN).
 fn tracking_error(names: &[String], desired: &[f64], state: &JointState) -> f64 {
     names
         .iter()
         .zip(desired)
-        .map(|(name, want)| state.position_of(name).map_or(f64::INFINITY, |have| (have - want).abs()))
+        .map(|(name, want)| match state.position_of(name) {
+            Some(have) if have.is_finite() => (have - want).abs(),
+            _ => f64::INFINITY,
+        })
         .fold(0.0, f64::max)
+}
+
+/// The first joint of `names` that `state` does not measure, or measures as NaN or infinite.
+fn sensor_fault(names: &[String], state: &JointState) -> Option<String> {
+    names.iter().find_map(|name| match state.position_of(name) {
+        None => Some(format!("sensor fault: the joint state has no {name}")),
+        Some(value) if !value.is_finite() => Some(format!("sensor fault: measured {name} is {value}")),
+        Some(_) => None,
+    })
 }
 
 fn command(names: &[String], positions: &[f64]) -> JointState {

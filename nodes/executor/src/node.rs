@@ -27,6 +27,12 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("start_tolerance_rad", ParamKind::PositiveNumber, "start to measured state (0.1)"),
         ParamInfo::new("max_acceleration_rad_per_s2", ParamKind::PositiveNumber, "per joint (40)"),
         ParamInfo::new("settle_secs", ParamKind::Number, "request to usable frame (0.5)"),
+        ParamInfo::new(
+            "close_hand_to",
+            ParamKind::Number,
+            "after the goal, close the hand to (none: no grasp)",
+        ),
+        ParamInfo::new("close_secs", ParamKind::PositiveNumber, "time the hand takes to close (0.6)"),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
         ParamInfo::new("backend", ParamKind::String, "topic (set-points on joint_commands) | naoqi (topic)"),
         ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's address (127.0.0.1:7460)"),
@@ -173,5 +179,7 @@ fn config(ctx: &Context, require_request: bool) -> Result<ExecutorConfig, NodeEr
         watchdog_secs: ctx.param_or("watchdog_secs", d.watchdog_secs)?,
         settle_secs: ctx.param_or("settle_secs", d.settle_secs)?,
         require_request,
+        close_hand_to: ctx.param_or("close_hand_to", d.close_hand_to)?,
+        close_secs: ctx.param_or("close_secs", d.close_secs)?,
     })
 }

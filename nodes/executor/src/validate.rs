@@ -41,6 +41,8 @@ pub enum Rejection {
     TooAbrupt { point: usize, joint: String, acceleration: f64, limit: f64 },
     #[error("no measured position of {joint} to compare the start with")]
     NoMeasuredState { joint: String },
+    #[error("the measured position of {joint} is {value} (a fault of the joint sensor)")]
+    MeasuredNotFinite { joint: String, value: f64 },
     #[error("{joint} starts at {start:.4} rad but is at {measured:.4} rad (more than {tolerance} rad away)")]
     FarFromStart { joint: String, start: f64, measured: f64, tolerance: f64 },
 }
@@ -172,6 +174,9 @@ fn close_to_measured(plan: &Plan, measured: &JointState, tolerance: f64) -> Resu
     for (joint, start) in plan.joint_names.iter().zip(&plan.positions[0]) {
         let measured =
             measured.position_of(joint).ok_or_else(|| Rejection::NoMeasuredState { joint: joint.clone() })?;
+        if !measured.is_finite() {
+            return Err(Rejection::MeasuredNotFinite { joint: joint.clone(), value: measured });
+        }
         if (start - measured).abs() > tolerance {
             return Err(Rejection::FarFromStart { joint: joint.clone(), start: *start, measured, tolerance });
         }

@@ -136,3 +136,75 @@ fn a_trajectory_without_a_recent_joint_state_is_rejected() {
     let outputs = executor.on_trajectory(1.0, &trajectory(Time::now()));
     assert_eq!(statuses(&outputs)[0].reason, "no recent joint state");
 }
+
+/// Every set-point in `outputs` is finite.
+fn all_finite(outputs: &[Output]) -> bool {
+    commands(outputs).iter().all(|c| c.position.iter().all(|v| v.is_finite()))
+}
+
+#[test]
+fn a_non_finite_or_missing_measurement_in_any_joint_holds_the_arm_and_aborts() {
+    let mut cases: Vec<(usize, Option<f64>)> = Vec::new();
+    for joint in 0..START.len() {
+        cases.extend([
+            (joint, Some(f64::NAN)),
+            (joint, Some(f64::INFINITY)),
+            (joint, Some(f64::NEG_INFINITY)),
+            (joint, None),
+        ]);
+    }
+    for (joint, bad) in cases {
+        let mut executor = started();
+        let mut outputs = follow(&mut executor, 0.0, 0.5);
+        let mut state = measured(&START);
+        match bad {
+            Some(value) => state.position[joint] = value,
+            None => {
+                state.name.remove(joint);
+                state.position.remove(joint);
+            }
+        }
+        let fault = executor.on_joint_state(0.52, state);
+        let status = statuses(&fault);
+        assert_eq!(status.len(), 1, "joint {joint} = {bad:?}: {fault:?}");
+        assert_eq!(status[0].state, "aborted");
+        assert!(status[0].reason.contains("sensor fault"), "{}", status[0].reason);
+        assert_eq!(commands(&fault).len(), 1, "held at once: {fault:?}");
+        outputs.extend(fault);
+        outputs.extend(executor.tick(0.54));
+        assert!(all_finite(&outputs), "joint {joint} = {bad:?}: a non-finite set-point went out");
+        assert!(commands(&executor.tick(0.56)).is_empty(), "no motion after the fault");
+        assert!(!executor.is_executing());
+    }
+}
+
+#[test]
+fn a_trajectory_is_rejected_when_the_measured_start_is_not_finite() {
+    for value in [f64::NAN, f64::INFINITY] {
+        let mut executor = executor(false);
+        let mut state = measured(&START);
+        state.position[3] = value;
+        executor.on_joint_state(0.0, state);
+        let outputs = executor.on_trajectory(0.0, &trajectory(Time::now()));
+        assert_eq!(statuses(&outputs)[0].state, "rejected", "{outputs:?}");
+        assert!(
+            statuses(&outputs)[0].reason.contains("not finite")
+                || statuses(&outputs)[0].reason.contains("fault")
+        );
+        assert!(commands(&outputs).is_empty());
+    }
+}
+
+#[test]
+fn with_a_grasp_configured_the_hand_closes_at_the_goal_before_success() {
+    let config = ExecutorConfig { close_hand_to: Some(0.02), close_secs: 0.5, ..Default::default() };
+    let mut executor = Executor::new(common::limits(), config);
+    executor.on_joint_state(0.0, measured(&START));
+    executor.on_trajectory(0.0, &trajectory(Time::now()));
+    let outputs = follow(&mut executor, 0.0, 3.5);
+    let states: Vec<&str> = statuses(&outputs).iter().map(|s| s.state.as_str()).collect();
+    assert_eq!(states, ["succeeded"], "{states:?}");
+    let last = commands(&outputs).last().map(|c| c.position.clone()).expect("set-points");
+    assert_eq!(last[5], 0.02, "the hand was closed last");
+    assert!(last[..5].iter().zip(GOAL).all(|(a, b)| (a - b).abs() < 1e-12), "the arm held its goal");
+}

@@ -19,8 +19,8 @@ const HISTORY: usize = 50;
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GenerateError {
-    #[error("no joint state with {joint} has arrived yet")]
-    NoArmState { joint: String },
+    #[error("no joint state with {joint} stamped at or before the frame ({stamp_nanos} ns)")]
+    NoArmState { joint: String, stamp_nanos: u64 },
 }
 
 /// A trajectory and how long the network took for it.
@@ -31,6 +31,8 @@ pub struct Generated {
     pub inference_secs: f64,
     /// Generated points whose elbow roll was brought inside the anti-collision range.
     pub projected_points: usize,
+    /// Generated joint values bounded to the range the network was trained on.
+    pub clamped_values: usize,
 }
 
 /// Brings each generated point's elbow roll inside NAOqi's anti-collision range for its elbow
@@ -77,11 +79,11 @@ impl Generator {
         self.states.push_back(state);
     }
 
-    /// The latest state stamped at or before `stamp` (the oldest kept if all are later). Never
-    /// a later one: whether it had arrived would depend on which message came first.
+    /// The latest state stamped at or before `stamp`; never a later one: the arm may have moved
+    /// since the frame, and whether it had arrived would depend on which message came first.
     fn state_at(&self, stamp: &Time) -> Option<&JointState> {
         let at = stamp.as_nanos();
-        self.states.iter().rev().find(|s| s.header.stamp.as_nanos() <= at).or(self.states.front())
+        self.states.iter().rev().find(|s| s.header.stamp.as_nanos() <= at)
     }
 
     pub fn generate(&self, choice: &ArmChoice) -> Result<Generated, GenerateError> {
@@ -90,11 +92,11 @@ impl Generator {
         let model = &self.models[usize::from(arm == Arm::Right)];
         let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];
         let began = Instant::now();
-        let mut points = model.generate(&features, &start);
+        let (mut points, clamped_values) = model.generate_flagged(&features, &start);
         let inference_secs = began.elapsed().as_secs_f64();
         let projected_points = project_elbows(arm, &mut points);
         let trajectory = self.trajectory(arm, &choice.header, &points);
-        Ok(Generated { trajectory, arm, inference_secs, projected_points })
+        Ok(Generated { trajectory, arm, inference_secs, projected_points, clamped_values })
     }
 
     /// J0: the arm's measured joints when the frame was taken, in the network's order.
@@ -104,7 +106,10 @@ impl Generator {
         let mut start = [0.0; JOINTS];
         for (value, joint) in start.iter_mut().zip(names) {
             let position = state.and_then(|state| state.position_of(joint));
-            *value = position.ok_or_else(|| GenerateError::NoArmState { joint: joint.to_string() })?;
+            *value = position.ok_or_else(|| GenerateError::NoArmState {
+                joint: joint.to_string(),
+                stamp_nanos: stamp.as_nanos(),
+            })?;
         }
         Ok(start)
     }

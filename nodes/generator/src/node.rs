@@ -74,6 +74,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
                 arm: generated.arm.code(),
                 inference_secs: generated.inference_secs,
                 frame_to_trajectory_secs: secs_since(&choice.header.stamp),
+                clamped_values: generated.clamped_values as u32,
+                projected_points: generated.projected_points as u32,
             })?;
         }
     }

@@ -59,3 +59,26 @@ fn a_choice_gives_21_timed_points_from_the_measured_state() {
         assert!((lower..=upper).contains(&point.positions[3]), "elbow inside the anti-collision range");
     }
 }
+
+fn stamped(nanos: u64, shoulder_pitch: f64) -> JointState {
+    let mut state = right_arm_state();
+    state.header.stamp = Time::from_nanos(nanos);
+    state.position[0] = shoulder_pitch;
+    state
+}
+
+#[test]
+fn a_joint_state_stamped_after_the_frame_is_never_used() {
+    let frame_nanos = choice().header.stamp.as_nanos();
+    let mut generator =
+        Generator::load(&default_model_dir().expect("shipped model"), 2.5).expect("committed model");
+    generator.on_joint_state(stamped(frame_nanos + 1, 1.1));
+    assert!(
+        matches!(generator.generate(&choice()), Err(GenerateError::NoArmState { .. })),
+        "only a later state: no trajectory rather than one from the wrong start"
+    );
+    generator.on_joint_state(stamped(frame_nanos - 20_000_000, 0.9));
+    generator.on_joint_state(stamped(frame_nanos + 20_000_000, 1.2));
+    let generated = generator.generate(&choice()).expect("a trajectory");
+    assert_eq!(generated.trajectory.points[0].positions[0], 0.9, "the state at the frame, not the latest");
+}
