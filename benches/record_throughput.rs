@@ -33,7 +33,7 @@ fn frames(count: usize) -> Result<Vec<Vec<u8>>> {
     let lighting = Lighting { gain: 1.0, noise_std: 2.0 };
     (0..count)
         .map(|n| {
-            let placement = Placement { x_m: 0.2 + 0.002 * n as f64, y_m: 0.0 };
+            let placement = Placement::at(0.2 + 0.002 * n as f64, 0.0);
             let frame = renderer.render(0.0, 0.25, Some(placement), &lighting, n as u64);
             let mut image = Image::rgb8(Header::new(Time::now(), "camera"), frame.width, frame.height);
             image.data = frame.rgb;

@@ -3,8 +3,9 @@
 #   1. On a machine that reaches the robot (or on the robot itself), with `pip install qi`:
 #        python3 nodes/executor/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
 #   2. graspflow run pipelines/grasp_pepper.yaml        (built with --features opencv for the camera)
-#   3. Put the cube down, then ask for one grasp:
+#   3. Put the cube down anywhere on the marked band, then ask for one grasp (the head finds it):
 #        graspflow topic pub /grasp_request graspflow_msgs/msg/GraspRequest '{}'
+#      and watch the search with `graspflow topic echo /gaze/status`;
 #      and stop any motion at once with:
 #        graspflow topic pub /estop std_msgs/msg/Bool '{"data": true}'
 #
@@ -35,10 +36,21 @@ nodes:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
       detection: {topic: /marker}
+  - id: gaze
+    program: gaze
+    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460"}
+    inputs:
+      request: {topic: /grasp_request, external: true}
+      detection: {topic: /marker}
+      joint_states: {topic: /joint_states}
+    outputs:
+      head_commands: {topic: /head_commands}
+      ready: {topic: /gaze/ready}
+      status: {topic: /gaze/status}
   - id: selector
     program: arm_selector
     inputs:
-      detection: {topic: /marker, queue: keep_latest}
+      detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
     outputs:
       choice: {topic: /arm_choice}
@@ -53,7 +65,7 @@ nodes:
       timing: {topic: /trajectory/timing}
   - id: executor
     program: executor
-    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460", settle_secs: 0.2}
+    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460", settle_secs: 0.0, close_hand_to: 0.02}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}

@@ -1,10 +1,13 @@
 # The paper's online graph (Fig. 4) against the simulated Pepper: camera -> red-marker detection
-# -> arm selection (SVM) -> trajectory generation (GRU) -> safe execution, with the `trials` node
-# placing the cube at random and ending the run with a report. Frames travel over iceoryx2 shared
-# memory, everything else over zenoh.
+# -> gaze (the head finds the mark and centres it) -> arm selection (SVM) -> trajectory generation
+# (GRU) -> safe execution and grasp, with the `trials` node setting the simulated world up
+# (`/sim/scene`, read by the simulator alone), asking for a grasp (`/grasp_request`: "grasp now")
+# and ending the run with a report. Frames travel over iceoryx2 shared memory, everything else
+# over zenoh.
 #
 #   graspflow run pipelines/grasp_sim.yaml [--json] [--set trials.count=100 --set trials.seed=7]
-#   graspflow topic echo /trajectory     (from another terminal)
+#     [--set trials.placement=grid|extrapolate] [--set trials.table_height_offset_m=0.01]
+#   graspflow topic echo /gaze/status     (from another terminal)
 name: grasp-sim
 bus:
   prefix: grasp-sim
@@ -21,7 +24,8 @@ nodes:
     params: {fps: 30, seed: 0}
     inputs:
       joint_commands: {topic: /joint_commands}
-      grasp_request: {topic: /grasp_request}
+      head_commands: {topic: /head_commands}
+      scene: {topic: /sim/scene}
     outputs:
       image: {topic: /sim/image}
       joint_states: {topic: /joint_states}
@@ -39,10 +43,20 @@ nodes:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
       detection: {topic: /marker}
+  - id: gaze
+    program: gaze
+    inputs:
+      request: {topic: /grasp_request}
+      detection: {topic: /marker}
+      joint_states: {topic: /joint_states}
+    outputs:
+      head_commands: {topic: /head_commands}
+      ready: {topic: /gaze/ready}
+      status: {topic: /gaze/status}
   - id: selector
     program: arm_selector
     inputs:
-      detection: {topic: /marker, queue: keep_latest}
+      detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
     outputs:
       choice: {topic: /arm_choice}
@@ -57,6 +71,7 @@ nodes:
       timing: {topic: /trajectory/timing}
   - id: executor
     program: executor
+    params: {close_hand_to: 0.02, settle_secs: 0.0}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}
@@ -67,11 +82,13 @@ nodes:
       status: {topic: /execution/status}
   - id: trials
     program: trials
-    params: {count: 20, seed: 0, placement: random}
+    params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.2}
     on_exit: shutdown
     inputs:
       grasp_result: {topic: /grasp_result}
       status: {topic: /execution/status}
       timing: {topic: /trajectory/timing}
+      gaze: {topic: /gaze/status}
     outputs:
+      scene: {topic: /sim/scene}
       grasp_request: {topic: /grasp_request}

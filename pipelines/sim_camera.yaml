@@ -15,7 +15,7 @@ nodes:
     params: {fps: 30, joint_rate_hz: 50, seed: 0}
     inputs:
       joint_commands: {topic: /joint_commands, external: true}
-      grasp_request: {topic: /grasp_request, external: true}
+      scene: {topic: /sim/scene, external: true}
     outputs:
       image: {topic: /camera/image}
       joint_states: {topic: /joint_states}

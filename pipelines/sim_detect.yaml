@@ -16,7 +16,7 @@ nodes:
     params: {fps: 30, seed: 0, cube_x_m: 0.25, cube_y_m: 0.075, head_yaw_rad: 0.0, head_pitch_rad: 0.2}
     inputs:
       joint_commands: {topic: /joint_commands, external: true}
-      grasp_request: {topic: /grasp_request, external: true}
+      scene: {topic: /sim/scene, external: true}
     outputs:
       image: {topic: /sim/image}
       joint_states: {topic: /joint_states}

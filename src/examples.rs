@@ -68,12 +68,24 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             head_yaw: 0.1,
             decision_value: -1.2,
         })?,
-        one(GraspRequest {
+        one(GraspRequest { header: header(), trial: 1 })?,
+        one(SimScene {
             header: header(),
             trial: 1,
             torso_from_cube: Point { x: 0.25, y: 0.05, z: 0.0275 },
-            head_pitch: 0.35,
+            table_height_offset_m: 0.0,
+            start_noise_rad: 0.2,
+        })?,
+        one(GazeStatus {
+            header: header(),
+            trial: 1,
+            state: GAZE_READY.into(),
+            cx: 161.5,
+            cy: 120.25,
             head_yaw: 0.1,
+            head_pitch: 0.35,
+            elapsed_secs: 1.4,
+            reason: String::new(),
         })?,
         one(GraspResult {
             header: header(),
@@ -81,7 +93,11 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             success: true,
             arm: ARM_LEFT,
             hand_error_mm: 6.2,
+            lateral_error_mm: 4.1,
+            vertical_error_mm: 4.6,
+            table_clearance_mm: 12.5,
             tool_point: "naoqi_hand".into(),
+            failure: String::new(),
             reason: String::new(),
         })?,
         one(TrajectoryTiming {

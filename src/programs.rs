@@ -26,6 +26,7 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_camera::node::PROGRAM, graspflow_camera::node::run),
     program!(graspflow_detector::node::PROGRAM, graspflow_detector::node::run),
     program!(graspflow_selector::node::PROGRAM, graspflow_selector::node::run),
+    program!(graspflow_gaze::node::PROGRAM, graspflow_gaze::node::run),
     program!(graspflow_generator::node::PROGRAM, graspflow_generator::node::run),
     program!(graspflow_executor::node::PROGRAM, graspflow_executor::node::run),
     program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),

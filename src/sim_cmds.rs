@@ -77,7 +77,7 @@ fn load() -> Result<(Pepper, Renderer)> {
 fn placement(cube: &CubeArgs) -> Result<Option<Placement>> {
     let marked = marked_positions();
     Ok(match (cube.position, cube.marked, cube.empty) {
-        (Some((x_m, y_m)), _, _) => Some(Placement { x_m, y_m }),
+        (Some((x_m, y_m)), _, _) => Some(Placement::at(x_m, y_m)),
         (_, Some(index), _) => match marked.get(index) {
             Some(placement) => Some(*placement),
             None => bail!(

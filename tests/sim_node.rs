@@ -1,10 +1,11 @@
 //! The `pepper_sim` node as its own process: frames arrive over iceoryx2, joint states over zenoh,
-//! a trial requested and a demonstrated pose commanded ends in a successful grasp result.
+//! a trial's scene set and a demonstrated pose commanded, then the hand closed, ends in a
+//! successful grasp verdict.
 
 use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
-use graspflow_schemas::graspflow_msgs::{GraspRequest, GraspResult};
+use graspflow_schemas::graspflow_msgs::{GraspResult, SimScene};
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
@@ -38,7 +39,7 @@ fn sim_spec(bus: BusConfig) -> NodeSpec {
     spec.outputs.insert("joint_states".into(), port::<JointState>("/joint_states", Backend::Zenoh));
     spec.outputs.insert("grasp_result".into(), port::<GraspResult>("/grasp_result", Backend::Zenoh));
     spec.inputs.insert("joint_commands".into(), port::<JointState>("/joint_commands", Backend::Zenoh));
-    spec.inputs.insert("grasp_request".into(), port::<GraspRequest>("/grasp_request", Backend::Zenoh));
+    spec.inputs.insert("scene".into(), port::<SimScene>("/sim/scene", Backend::Zenoh));
     spec
 }
 
@@ -91,7 +92,7 @@ fn a_commanded_demonstration_is_judged_a_successful_grasp() {
         bus_here.subscriber::<JointState>(&topic("joint_states"), QueuePolicy::KeepLatest).expect("sub");
     let mut results =
         bus_here.subscriber::<GraspResult>(&topic("grasp_result"), QueuePolicy::Queue(4)).expect("sub");
-    let requests = bus_here.publisher::<GraspRequest>(&topic("grasp_request")).expect("pub");
+    let scenes = bus_here.publisher::<SimScene>(&topic("scene")).expect("pub");
     let commands = bus_here.publisher::<JointState>(&topic("joint_commands")).expect("pub");
     let child = spawn(&spec);
 
@@ -106,26 +107,31 @@ fn a_commanded_demonstration_is_judged_a_successful_grasp() {
         .demonstrate(placement, 1)
         .expect("reachable");
     let cube = placement.cube_centre();
-    let (yaw, pitch) = demo.head_views_rad[0];
-    let request = GraspRequest {
+    let scene = SimScene {
         header: Header::new(Time::now(), "torso"),
         trial: 1,
         torso_from_cube: Point { x: cube.x, y: cube.y, z: cube.z },
-        head_pitch: pitch,
-        head_yaw: yaw,
+        table_height_offset_m: 0.0,
+        start_noise_rad: 0.0,
     };
-    let command = JointState {
-        header: Header::new(Time::now(), "torso"),
-        name: demo.arm.joint_names().map(String::from).to_vec(),
-        position: demo.final_angles.to_vec(),
-        ..Default::default()
+    let pose = |hand: f64| {
+        let mut position = demo.final_angles.to_vec();
+        position[5] = hand;
+        JointState {
+            header: Header::new(Time::now(), "torso"),
+            name: demo.arm.joint_names().map(String::from).to_vec(),
+            position,
+            ..Default::default()
+        }
     };
     let deadline = Instant::now() + DEADLINE;
     let result = loop {
         assert!(Instant::now() < deadline, "no grasp result within {DEADLINE:?}");
-        requests.publish(&request).expect("request");
+        scenes.publish(&scene).expect("scene");
         std::thread::sleep(Duration::from_millis(200));
-        commands.publish(&command).expect("command");
+        commands.publish(&pose(0.9)).expect("reach, hand open");
+        std::thread::sleep(Duration::from_millis(1500));
+        commands.publish(&pose(0.02)).expect("close the hand");
         if let Some(result) = results.recv_timeout(Duration::from_secs(3)).expect("result") {
             break result;
         }
@@ -133,5 +139,6 @@ fn a_commanded_demonstration_is_judged_a_successful_grasp() {
     stop(child);
     assert_eq!(result.trial, 1);
     assert!(result.success, "{result:?}");
-    assert!(result.hand_error_mm < 20.0 && result.tool_point == "naoqi_hand", "{result:?}");
+    assert!(result.lateral_error_mm <= 15.0 && result.tool_point == "naoqi_hand", "{result:?}");
+    assert!(result.table_clearance_mm > 0.0 && result.failure.is_empty(), "{result:?}");
 }

@@ -66,7 +66,7 @@ fn detections_of_the_simulated_mark_can_be_tapped() {
 
     // The head has settled at the pipeline's pose by the last detections.
     let renderer = Renderer::new(Pepper::load_default().expect("URDF"), Intrinsics::default());
-    let cube = Placement { x_m: 0.25, y_m: 0.075 };
+    let cube = Placement::at(0.25, 0.075);
     let truth =
         renderer.render(0.0, 0.2, Some(cube), &Lighting::default(), 0).mark_centroid_px.expect("in view");
     let last = &detections[detections.len() - 1];

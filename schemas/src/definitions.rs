@@ -88,14 +88,48 @@ float64 decision_value
 macro_rules! grasp_request_msg {
     () => {
         "\
-# One grasp trial: where the cube is and where the head looks.
+# Grasp now: the robot finds the cube itself. Says nothing about where the cube is.
+std_msgs/Header header
+uint32 trial
+"
+    };
+}
+
+macro_rules! sim_scene_msg {
+    () => {
+        "\
+# The simulator's world for one trial (simulation only: ground truth the robot must not see).
 std_msgs/Header header
 uint32 trial
 # Centre of the cube in the torso frame, metres.
 geometry_msgs/Point torso_from_cube
-# Head joint angles in radians.
-float64 head_pitch
+# The table top's height above the demonstrations' table, metres.
+float64 table_height_offset_m
+# Each arm joint's start differs from the demonstrated start by up to this, radians.
+float64 start_noise_rad
+"
+    };
+}
+
+macro_rules! gaze_status_msg {
+    () => {
+        "\
+# What the gaze node is doing. header.stamp: when; for `ready`, the stamp of the frame the
+# ready detection came from.
+std_msgs/Header header
+uint32 trial
+# idle | searching | confirming | servoing | ready | not_found
+string state
+# The mark's centroid in the last detection used, pixels (NaN when none).
+float64 cx
+float64 cy
+# Head joint angles the state was reached with, radians.
 float64 head_yaw
+float64 head_pitch
+# From the grasp request to this state, seconds.
+float64 elapsed_secs
+# Why, for not_found.
+string reason
 "
     };
 }
@@ -110,11 +144,18 @@ std_msgs/Header header
 uint32 trial
 bool success
 uint8 arm
-# Distance from the hand tool point to the cube centre at the end of the motion, millimetres.
+# Distance from the hand tool point to the cube centre when the hand closed, millimetres.
 float64 hand_error_mm
+# Its part across the table (in the table's plane) and along the vertical, millimetres.
+float64 lateral_error_mm
+float64 vertical_error_mm
+# Lowest point of the hand and forearm above the table top during the motion, millimetres.
+float64 table_clearance_mm
 # Which hand point the error is measured at (e.g. naoqi_hand).
 string tool_point
-# Why the trial failed; empty on success.
+# Empty on success, else one of: missed, collision, timeout.
+string failure
+# Why the trial failed, in words; empty on success.
 string reason
 "
     };

@@ -57,14 +57,11 @@ impl Message for ArmChoice {
     );
 }
 
-/// One grasp trial: where the cube is (torso frame, metres) and where the head looks (radians).
+/// "Grasp now": the robot finds the cube itself; nothing here says where it is.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct GraspRequest {
     pub header: Header,
     pub trial: u32,
-    pub torso_from_cube: Point,
-    pub head_pitch: f64,
-    pub head_yaw: f64,
 }
 
 impl Message for GraspRequest {
@@ -73,7 +70,57 @@ impl Message for GraspRequest {
         grasp_request_msg!(),
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
+    );
+}
+
+/// The simulator's world for one trial: ground truth, for `pepper_sim` and `trials` only.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SimScene {
+    pub header: Header,
+    pub trial: u32,
+    pub torso_from_cube: Point,
+    pub table_height_offset_m: f64,
+    pub start_noise_rad: f64,
+}
+
+impl Message for SimScene {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/SimScene";
+    const DEFINITION: &'static str = concat!(
+        sim_scene_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
         dependency!("geometry_msgs/Point", point_msg!()),
+    );
+}
+
+/// The gaze node's states for [`GazeStatus::state`].
+pub const GAZE_IDLE: &str = "idle";
+pub const GAZE_SEARCHING: &str = "searching";
+pub const GAZE_CONFIRMING: &str = "confirming";
+pub const GAZE_SERVOING: &str = "servoing";
+pub const GAZE_READY: &str = "ready";
+pub const GAZE_NOT_FOUND: &str = "not_found";
+
+/// What the gaze node is doing (see [`GAZE_IDLE`] and the other states).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GazeStatus {
+    pub header: Header,
+    pub trial: u32,
+    pub state: String,
+    pub cx: f64,
+    pub cy: f64,
+    pub head_yaw: f64,
+    pub head_pitch: f64,
+    pub elapsed_secs: f64,
+    pub reason: String,
+}
+
+impl Message for GazeStatus {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/GazeStatus";
+    const DEFINITION: &'static str = concat!(
+        gaze_status_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
     );
 }
 
@@ -85,13 +132,25 @@ pub struct GraspResult {
     pub success: bool,
     /// [`ARM_LEFT`] or [`ARM_RIGHT`].
     pub arm: u8,
-    /// Hand tool point to cube centre at the end of the motion.
+    /// Hand tool point to cube centre when the hand closed.
     pub hand_error_mm: f64,
+    /// Its part in the table's plane, and along the vertical.
+    pub lateral_error_mm: f64,
+    pub vertical_error_mm: f64,
+    /// Lowest point of hand and forearm above the table top during the motion.
+    pub table_clearance_mm: f64,
     /// The named tool point the error is measured at.
     pub tool_point: String,
-    /// Why the trial failed; empty on success.
+    /// Empty on success, else [`FAILURE_MISSED`], [`FAILURE_COLLISION`] or [`FAILURE_TIMEOUT`].
+    pub failure: String,
+    /// Why the trial failed, in words; empty on success.
     pub reason: String,
 }
+
+/// The simulator's verdicts for [`GraspResult::failure`].
+pub const FAILURE_MISSED: &str = "missed";
+pub const FAILURE_COLLISION: &str = "collision";
+pub const FAILURE_TIMEOUT: &str = "timeout";
 
 impl Message for GraspResult {
     const TYPE_NAME: &'static str = "graspflow_msgs/msg/GraspResult";

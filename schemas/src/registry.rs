@@ -30,7 +30,7 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 11] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 13] = type_infos![
     std_msgs::Header,
     std_msgs::Bool,
     sensor_msgs::Image,
@@ -39,6 +39,8 @@ pub static ALL_TYPES: [TypeInfo; 11] = type_infos![
     graspflow_msgs::MarkerDetection,
     graspflow_msgs::ArmChoice,
     graspflow_msgs::GraspRequest,
+    graspflow_msgs::SimScene,
+    graspflow_msgs::GazeStatus,
     graspflow_msgs::GraspResult,
     graspflow_msgs::TrajectoryTiming,
     graspflow_msgs::ExecutionStatus,
@@ -85,6 +87,14 @@ macro_rules! with_message_type {
             }
             "graspflow_msgs/msg/GraspRequest" => {
                 type $T = $crate::graspflow_msgs::GraspRequest;
+                $body
+            }
+            "graspflow_msgs/msg/SimScene" => {
+                type $T = $crate::graspflow_msgs::SimScene;
+                $body
+            }
+            "graspflow_msgs/msg/GazeStatus" => {
+                type $T = $crate::graspflow_msgs::GazeStatus;
                 $body
             }
             "graspflow_msgs/msg/GraspResult" => {

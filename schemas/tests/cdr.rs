@@ -78,12 +78,24 @@ fn every_type_round_trips() {
     });
     round_trip(MarkerDetection { header: header(), found: true, cx: 160.25, cy: 99.5, ..Default::default() });
     round_trip(ArmChoice { header: header(), arm: ARM_RIGHT, cx: 1.0, cy: 2.0, ..Default::default() });
-    round_trip(GraspRequest {
+    round_trip(GraspRequest { header: header(), trial: 3 });
+    round_trip(SimScene {
         header: header(),
         trial: 3,
         torso_from_cube: Point { x: 0.2, y: 0.1, z: 0.01 },
+        table_height_offset_m: -0.01,
+        start_noise_rad: 0.2,
+    });
+    round_trip(GazeStatus {
+        header: header(),
+        trial: 3,
+        state: GAZE_READY.into(),
+        cx: 160.5,
+        cy: 120.0,
+        head_yaw: 0.1,
         head_pitch: 0.3,
-        head_yaw: -0.1,
+        elapsed_secs: 1.25,
+        reason: String::new(),
     });
     round_trip(GraspResult {
         header: header(),

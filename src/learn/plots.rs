@@ -15,7 +15,7 @@ const FONT_FAMILY: &str = "sans-serif";
 
 fn register_font() {
     FONT.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("fonts/DejaVuSans.ttf");
+        let bytes: &'static [u8] = graspflow_assets::DEJAVU_SANS;
         // The bytes are a valid TrueType font compiled in, so this cannot fail at run time.
         let _ = plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, bytes);
     });

@@ -136,3 +136,6 @@ mod tests {
         std::fs::remove_dir_all(&dir).expect("clean up");
     }
 }
+
+/// DejaVu Sans (its licence beside it in `libraries/assets/fonts/`), for the figures programs draw.
+pub const DEJAVU_SANS: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");

@@ -11,7 +11,7 @@ pub enum NodeError {
     #[error("node {node}: unknown parameter(s) {unknown:?}; this node takes: {known}")]
     UnknownParams { node: String, unknown: Vec<String>, known: String },
     #[error("node {node}: parameter {param} must be {expected}")]
-    BadParam { node: String, param: String, expected: &'static str },
+    BadParam { node: String, param: String, expected: String },
     #[error("node {node}: no {kind} named {port:?} is wired")]
     MissingPort { node: String, kind: &'static str, port: String },
     #[error("node {node}: {kind} {port:?} is declared as {declared}, but the node handles {expected}")]

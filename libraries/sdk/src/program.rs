@@ -2,7 +2,7 @@
 //! anything starts: its parameters (and what values they take) and its ports.
 
 /// The values a parameter accepts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ParamKind {
     Any,
     Bool,
@@ -13,6 +13,9 @@ pub enum ParamKind {
     PositiveNumber,
     /// A whole number, zero or more (a count).
     Count,
+    /// A number from the first to the second bound, both included (a joint angle within its
+    /// limits, a fraction).
+    Range(f64, f64),
 }
 
 impl ParamKind {
@@ -24,22 +27,24 @@ impl ParamKind {
             Self::Number => value.as_f64().is_some_and(f64::is_finite),
             Self::PositiveNumber => value.as_f64().is_some_and(|v| v > 0.0 && v.is_finite()),
             Self::Count => value.as_u64().is_some(),
+            Self::Range(min, max) => value.as_f64().is_some_and(|v| (*min..=*max).contains(&v)),
         }
     }
 
-    pub fn describe(&self) -> &'static str {
+    pub fn describe(&self) -> String {
         match self {
-            Self::Any => "any value",
-            Self::Bool => "true or false",
-            Self::String => "a string",
-            Self::Number => "a number",
-            Self::PositiveNumber => "a number greater than 0",
-            Self::Count => "a whole number, 0 or more",
+            Self::Any => "any value".into(),
+            Self::Bool => "true or false".into(),
+            Self::String => "a string".into(),
+            Self::Number => "a number".into(),
+            Self::PositiveNumber => "a number greater than 0".into(),
+            Self::Count => "a whole number, 0 or more".into(),
+            Self::Range(min, max) => format!("a number from {min} to {max}"),
         }
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamInfo {
     pub name: &'static str,
     pub kind: ParamKind,
@@ -96,7 +101,7 @@ pub enum Trigger {
     Clock,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProgramInfo {
     pub name: &'static str,
     pub summary: &'static str,

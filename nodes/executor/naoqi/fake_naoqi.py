@@ -33,6 +33,11 @@ class ALMotion:
         for name, lst in zip(names, angles):
             self.angles[name] = lst[-1]
 
+    def setAngles(self, names, angles, fraction):
+        self.log("setAngles", names=list(names), angles=list(angles), fraction=float(fraction))
+        for name, angle in zip(names, angles):
+            self.angles[name] = angle
+
     def killTasksUsingResources(self, names):
         self.log("killTasksUsingResources", names=list(names))
 

@@ -10,6 +10,8 @@ It listens on loopback for newline-delimited JSON requests from the graspflow ex
       -> ALMotion.killTasksUsingResources(names): the joints hold where they are
   {"op": "angles", "names": [...]}
       -> ALMotion.getAngles(names, True): the measured (sensor) angles
+  {"op": "set_angles", "names": [...], "angles": [...], "fraction": f}
+      -> ALMotion.setAngles(names, angles, f), non-blocking: the gaze node's head set-points
 
 Every request gets one reply line: {"ok": true, ...} or {"ok": false, "error": "..."}.
 Only trajectories the executor has validated reach this process; it checks their shape again and
@@ -60,6 +62,14 @@ class Robot:
             return {"ok": True}
         if op == "stop":
             self.motion.killTasksUsingResources([str(n) for n in request["names"]])
+            return {"ok": True}
+        if op == "set_angles":
+            names = [str(n) for n in request["names"]]
+            angles = [float(a) for a in request["angles"]]
+            fraction = float(request["fraction"])
+            if len(names) != len(angles) or not 0.0 < fraction <= 1.0:
+                raise ValueError("set_angles needs one angle per name and a fraction in (0, 1]")
+            self.motion.setAngles(names, angles, fraction)
             return {"ok": True}
         if op == "angles":
             positions = self.motion.getAngles([str(n) for n in request["names"]], True)

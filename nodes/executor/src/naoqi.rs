@@ -53,6 +53,12 @@ impl NaoqiSidecar {
     }
 
     /// Stops whatever moves `names`: they hold where they are.
+    /// `ALMotion.setAngles(names, angles, fraction_max_speed)`: non-blocking, for the head.
+    pub fn set_angles(&mut self, names: &[&str], angles: &[f64], fraction: f64) -> Result<(), SidecarError> {
+        let request = json!({"op": "set_angles", "names": names, "angles": angles, "fraction": fraction});
+        self.request("set_angles", &request).map(|_| ())
+    }
+
     pub fn stop(&mut self, names: &[String]) -> Result<(), SidecarError> {
         self.request("stop", &json!({"op": "stop", "names": names})).map(|_| ())
     }

@@ -1,7 +1,8 @@
 //! The compliant body: every head, arm and hand joint follows its commanded angle with a first-order
 //! lag under the joint's velocity limit, sags under gravity where the arm's weight pulls, and
-//! wanders by a small seeded disturbance, as a position-controlled but soft real arm does. Angles
-//! never leave the joint limits.
+//! wanders by a small seeded disturbance, as a position-controlled but soft real arm does. The
+//! head follows with a slower lag of its own. Every reading adds seeded encoder noise, so what the
+//! robot measures is never exactly where its joints are. Angles never leave the joint limits.
 
 use crate::rng::Rng;
 use graspflow_robot::{Arm, ArmAngles, BodyJoint, Pepper, ARM_JOINTS};
@@ -20,11 +21,23 @@ pub struct Compliance {
     pub disturbance_std_rad: f64,
     /// Correlation time of the disturbance.
     pub disturbance_secs: f64,
+    /// Time constant of the head's lag (a heavier, softer servo than the arm's).
+    pub head_lag_secs: f64,
+    /// Standard deviation of the noise on every joint reading. Neither the facts file nor the
+    /// paper gives Pepper's figure; 1 mrad is about a 12-bit encoder's step (1.5 mrad).
+    pub encoder_noise_rad: f64,
 }
 
 impl Default for Compliance {
     fn default() -> Self {
-        Self { lag_secs: 0.06, shoulder_sag_rad: 0.004, disturbance_std_rad: 0.001, disturbance_secs: 0.5 }
+        Self {
+            lag_secs: 0.06,
+            shoulder_sag_rad: 0.004,
+            disturbance_std_rad: 0.001,
+            disturbance_secs: 0.5,
+            head_lag_secs: 0.1,
+            encoder_noise_rad: 0.001,
+        }
     }
 }
 
@@ -48,6 +61,8 @@ pub struct Body {
     servos: Vec<Servo>,
     compliance: Compliance,
     rng: Rng,
+    /// Draws the encoder noise, apart from the disturbance so readings do not change the motion.
+    encoder_rng: Rng,
 }
 
 /// Pepper's arms hanging at its sides, hands half open, head level.
@@ -70,7 +85,8 @@ impl Body {
                 velocity_rad_per_s: 0.0,
             })
             .collect();
-        let mut body = Self { servos, compliance, rng: Rng::new(seed) };
+        let mut body =
+            Self { servos, compliance, rng: Rng::new(seed), encoder_rng: Rng::new(seed ^ 0xe1c0_de25) };
         for arm in [Arm::Left, Arm::Right] {
             body.place_arm(arm, &rest_posture(arm));
         }
@@ -106,7 +122,8 @@ impl Body {
 
     /// Advances the body by `dt_secs`.
     pub fn step(&mut self, dt_secs: f64) {
-        let Compliance { lag_secs, disturbance_std_rad, disturbance_secs, .. } = self.compliance;
+        let Compliance { lag_secs, disturbance_std_rad, disturbance_secs, head_lag_secs, .. } =
+            self.compliance;
         let decay = (-dt_secs / disturbance_secs).exp();
         let kick = disturbance_std_rad * (1.0 - decay * decay).sqrt();
         for index in 0..self.servos.len() {
@@ -114,7 +131,8 @@ impl Body {
             let noise = kick * self.rng.gaussian();
             let servo = &mut self.servos[index];
             let limit = servo.joint.limits.max_velocity_rad_per_s;
-            let velocity = ((equilibrium - servo.servo_rad) / lag_secs.max(dt_secs)).clamp(-limit, limit);
+            let lag = if servo.joint.name.starts_with("Head") { head_lag_secs } else { lag_secs };
+            let velocity = ((equilibrium - servo.servo_rad) / lag.max(dt_secs)).clamp(-limit, limit);
             servo.servo_rad += velocity * dt_secs;
             servo.velocity_rad_per_s = velocity;
             if is_arm_joint(&servo.joint.name) {
@@ -133,7 +151,8 @@ impl Body {
         }
     }
 
-    /// The measured angle of a joint: servo, sag and disturbance, within the limits.
+    /// The angle a joint is at: servo, sag and disturbance, within the limits (what physics
+    /// sees; readings add encoder noise, see [`Self::joint_state`]).
     pub fn angle_rad(&self, name: &str) -> Result<f64, UnknownJoint> {
         let servo = self.servo(name)?;
         Ok(measured(servo))
@@ -158,12 +177,24 @@ impl Body {
         })
     }
 
-    /// Every joint as a `sensor_msgs/JointState`, in URDF order.
-    pub fn joint_state(&self, stamp: Time) -> JointState {
+    /// The opening of `arm`'s hand, 0 closed .. 1 open.
+    pub fn hand_opening(&self, arm: Arm) -> f64 {
+        self.angle_rad(arm.joint_names()[ARM_JOINTS]).unwrap_or(1.0)
+    }
+
+    /// Every joint as a `sensor_msgs/JointState`, in URDF order: each position read through its
+    /// encoder (seeded noise of `encoder_noise_rad`).
+    pub fn joint_state(&mut self, stamp: Time) -> JointState {
+        let noise_rad = self.compliance.encoder_noise_rad;
+        let position = self
+            .servos
+            .iter()
+            .map(|servo| measured(servo) + noise_rad * self.encoder_rng.gaussian())
+            .collect();
         JointState {
             header: Header::new(stamp, "torso"),
             name: self.servos.iter().map(|s| s.joint.name.clone()).collect(),
-            position: self.servos.iter().map(measured).collect(),
+            position,
             velocity: self.servos.iter().map(|s| s.velocity_rad_per_s).collect(),
             effort: Vec::new(),
         }

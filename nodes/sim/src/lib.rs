@@ -26,6 +26,7 @@ pub mod body;
 pub mod camera;
 pub mod demonstrator;
 pub mod node;
+pub mod referee;
 pub mod render;
 mod rng;
 pub mod scene;

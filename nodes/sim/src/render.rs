@@ -156,7 +156,8 @@ impl View<'_> {
             return material;
         }
         if direction.z < 0.0 {
-            let t = (TABLE_TOP_Z_M - origin.z) / direction.z;
+            let table_z = self.cube.as_ref().map_or(TABLE_TOP_Z_M, Placement::table_top_z_m);
+            let t = (table_z - origin.z) / direction.z;
             let p = origin + direction * t;
             if (TABLE_X_M.0..=TABLE_X_M.1).contains(&p.x) && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&p.y) {
                 return Material::Table;

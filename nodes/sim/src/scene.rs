@@ -13,20 +13,32 @@ pub const MARK_SIDE_M: f64 = 0.02;
 pub const TABLE_X_M: (f64, f64) = (0.12, 0.70);
 pub const TABLE_Y_M: (f64, f64) = (-0.50, 0.50);
 
-/// Where the cube stands: the centre of its bottom face on the table, torso frame.
+/// Where the cube stands: the centre of its bottom face on the table, torso frame, and how much
+/// higher than the demonstrations' table that table is (the paper's named limitation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Placement {
     pub x_m: f64,
     pub y_m: f64,
+    pub table_offset_m: f64,
 }
 
 impl Placement {
+    /// On the demonstrations' table.
+    pub fn at(x_m: f64, y_m: f64) -> Self {
+        Self { x_m, y_m, table_offset_m: 0.0 }
+    }
+
+    /// The top of the table the cube stands on, torso frame.
+    pub fn table_top_z_m(&self) -> f64 {
+        TABLE_TOP_Z_M + self.table_offset_m
+    }
+
     pub fn cube_centre(&self) -> Point3<f64> {
-        Point3::new(self.x_m, self.y_m, TABLE_TOP_Z_M + CUBE_SIDE_M / 2.0)
+        Point3::new(self.x_m, self.y_m, self.table_top_z_m() + CUBE_SIDE_M / 2.0)
     }
 
     pub fn mark_centre(&self) -> Point3<f64> {
-        Point3::new(self.x_m, self.y_m, TABLE_TOP_Z_M + CUBE_SIDE_M)
+        Point3::new(self.x_m, self.y_m, self.table_top_z_m() + CUBE_SIDE_M)
     }
 
     pub fn cube_min(&self) -> Point3<f64> {
@@ -46,7 +58,7 @@ impl Placement {
 pub fn marked_positions() -> Vec<Placement> {
     let rows = (0..2).map(|r| 0.225 + 0.05 * f64::from(r));
     let columns = (-6..6).map(|c| 0.025 + 0.05 * f64::from(c));
-    rows.flat_map(|x_m| columns.clone().map(move |y_m| Placement { x_m, y_m })).collect()
+    rows.flat_map(|x_m| columns.clone().map(move |y_m| Placement::at(x_m, y_m))).collect()
 }
 
 /// Where random placements are drawn: the band the marked positions span, x in `REACH_X_M` and

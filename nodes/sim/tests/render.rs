@@ -64,7 +64,7 @@ fn the_reported_centroid_is_the_rendered_one_and_near_the_projected_centre() {
 fn the_same_seed_gives_the_same_bytes() {
     let renderer = renderer();
     let lighting = Lighting { gain: 0.9, noise_std: 3.0 };
-    let place = Some(Placement { x_m: 0.27, y_m: 0.03 });
+    let place = Some(Placement::at(0.27, 0.03));
     let a = renderer.render(0.1, 0.05, place, &lighting, 42);
     assert_eq!(a, renderer.render(0.1, 0.05, place, &lighting, 42));
     assert_ne!(a.rgb, renderer.render(0.1, 0.05, place, &lighting, 43).rgb);

@@ -7,7 +7,7 @@ use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{views_per_position, Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::Renderer;
 use graspflow_sim::scene::{marked_positions, Placement};
-use graspflow_sim::world::{World, WorldConfig, GRASP_TOLERANCE_M};
+use graspflow_sim::world::{World, WorldConfig, ENVELOPE_LATERAL_M};
 
 fn pepper() -> Pepper {
     Pepper::load_default().expect("URDF")
@@ -57,12 +57,12 @@ fn commands_beyond_the_limits_are_held_at_the_limit() {
     assert_eq!(body.command("LKnee", 0.0), Err(UnknownJoint("LKnee".into())));
     for _ in 0..600 {
         body.step(0.005);
-        let state = body.joint_state(Time::default());
-        for (name, position) in state.name.iter().zip(&state.position) {
-            let joint = pepper.body_joints().iter().find(|j| &j.name == name).expect("known joint");
+        for joint in pepper.body_joints() {
+            let angle = body.angle_rad(&joint.name).expect("known joint");
             assert!(
-                (joint.limits.lower_rad..=joint.limits.upper_rad).contains(position),
-                "{name} at {position}"
+                (joint.limits.lower_rad..=joint.limits.upper_rad).contains(&angle),
+                "{} at {angle}",
+                joint.name
             );
         }
     }
@@ -89,7 +89,7 @@ fn scripted_run(seed: u64) -> (Vec<Vec<f64>>, Vec<Vec<u8>>) {
     let mut frames = Vec::new();
     for tick in 0..40 {
         world.step(0.02);
-        states.push(world.body().joint_state(Time::default()).position);
+        states.push(world.body_mut().joint_state(Time::default()).position);
         if tick % 10 == 0 {
             frames.push(world.render().rgb);
         }
@@ -139,7 +139,7 @@ fn the_overlap_band_uses_both_arms_and_the_initial_states_allow_the_augmentation
     let pepper = pepper();
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 5);
-    let middle = Placement { x_m: 0.2, y_m: 0.0 };
+    let middle = Placement::at(0.2, 0.0);
     let arms: Vec<Arm> = (0..40).map(|_| demonstrator.choose_arm(&middle)).collect();
     assert!(arms.contains(&Arm::Left) && arms.contains(&Arm::Right));
     for arm in [Arm::Left, Arm::Right] {
@@ -168,5 +168,47 @@ fn a_demonstrated_pose_commanded_to_the_arm_is_a_successful_grasp() {
     world.step(2.0);
     let outcome = world.outcome(demo.arm).expect("a cube");
     assert!(outcome.success, "{outcome:?}");
-    assert!(outcome.hand_error_mm < GRASP_TOLERANCE_M * 1000.0 / 2.0, "{outcome:?}");
+    assert!(outcome.lateral_error_mm < ENVELOPE_LATERAL_M * 1000.0 / 2.0, "{outcome:?}");
+    assert!(world.clearance_m(demo.arm) > 0.0, "the demonstrated motion stays above the table");
+}
+
+#[test]
+fn an_arm_pushed_into_the_table_is_a_collision() {
+    let mut world = world(2);
+    let placement = marked_positions()[13];
+    world.place_cube(Some(placement));
+    let renderer = Renderer::new(world.pepper().clone(), Intrinsics::default());
+    let pepper = world.pepper().clone();
+    let demo = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 2)
+        .demonstrate(placement, 1)
+        .expect("reachable");
+    let mut low = demo.final_angles;
+    for (name, angle) in demo.arm.joint_names().iter().zip(low) {
+        world.body_mut().command(name, angle).expect("joint");
+    }
+    world.step(2.0);
+    world.reset_clearance();
+    world.step(0.1);
+    assert!(world.clearance_m(demo.arm) > 0.0, "above the table at the cube");
+    // Shoulder pitch down: the hand goes into the table top.
+    low[0] += 0.25;
+    world.body_mut().command(demo.arm.joint_names()[0], low[0]).expect("joint");
+    world.step(1.0);
+    assert!(world.clearance_m(demo.arm) < 0.0, "clearance {}", world.clearance_m(demo.arm));
+}
+
+#[test]
+fn joint_readings_carry_seeded_encoder_noise_of_about_a_milliradian() {
+    let compliance = Compliance { disturbance_std_rad: 0.0, ..Compliance::default() };
+    let mut body = Body::new(&pepper(), compliance, 4);
+    let truth = body.angle_rad("HeadYaw").expect("joint");
+    let readings: Vec<f64> =
+        (0..2000).map(|_| body.joint_state(Time::default()).position[0] - truth).collect();
+    let std = (readings.iter().map(|r| r * r).sum::<f64>() / readings.len() as f64).sqrt();
+    assert!((0.0008..0.0012).contains(&std), "encoder noise std {std}");
+    let again: Vec<f64> = {
+        let mut twin = Body::new(&pepper(), compliance, 4);
+        (0..2000).map(|_| twin.joint_state(Time::default()).position[0] - truth).collect()
+    };
+    assert_eq!(readings, again, "seeded");
 }

@@ -2,19 +2,50 @@
 
 use graspflow_robot::Arm;
 use serde::Serialize;
+use std::collections::BTreeMap;
 
-/// How one trial ended.
-#[derive(Clone, Debug, PartialEq)]
+/// Why a trial failed: every failure has one.
+pub const NOT_FOUND: &str = "not_found";
+pub const WRONG_ARM: &str = "wrong_arm";
+pub const REJECTED: &str = "rejected";
+pub const ABORTED: &str = "aborted";
+pub const COLLISION: &str = "collision";
+pub const MISSED: &str = "missed";
+pub const TIMEOUT: &str = "timeout";
+
+/// How one trial ended (also one line of the per-trial JSON Lines file).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Outcome {
     pub trial: u32,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub table_height_offset_m: f64,
     pub success: bool,
-    /// The arm that moved (or was to), if any.
-    pub arm: Option<Arm>,
-    pub expected_arm: Option<Arm>,
-    /// Final hand error at the tool point, when the motion ended and was judged.
-    pub hand_error_mm: Option<f64>,
-    /// Empty on success.
+    /// `None` on success, else one of the reasons above.
+    pub failure: Option<String>,
+    /// The failure in words.
     pub reason: String,
+    /// The arm that moved (or was to), if any.
+    pub arm: Option<&'static str>,
+    pub expected_arm: Option<&'static str>,
+    /// At the tool point when the hand closed: all of it, across, vertically (millimetres).
+    pub hand_error_mm: Option<f64>,
+    pub lateral_error_mm: Option<f64>,
+    pub vertical_error_mm: Option<f64>,
+    pub table_clearance_mm: Option<f64>,
+    /// From the request to the gaze's ready view.
+    pub search_secs: Option<f64>,
+    pub frame_to_trajectory_ms: Option<f64>,
+    /// The generator had to bound values or move the elbow for this trial's trajectory.
+    pub clamped_values: u32,
+    pub projected_points: u32,
+}
+
+pub fn arm_name(arm: Arm) -> &'static str {
+    match arm {
+        Arm::Left => "left",
+        Arm::Right => "right",
+    }
 }
 
 /// The experiment's report (`graspflow run --json` prints it as its last line).
@@ -25,20 +56,38 @@ pub struct Report {
     pub success_rate: f64,
     pub mean_error_mm: f64,
     pub max_error_mm: f64,
+    pub mean_lateral_error_mm: f64,
     pub arm_choice_accuracy: f64,
     pub latency_p50_ms: f64,
     pub latency_p99_ms: f64,
     pub latency_samples: usize,
     pub inference_p50_ms: f64,
     pub inference_p99_ms: f64,
-    pub rejected: usize,
-    pub aborted: usize,
-    pub timed_out: usize,
+    pub search_time_p50_ms: f64,
+    pub search_time_p99_ms: f64,
+    /// Failed trials by reason (`not_found`, `wrong_arm`, `rejected`, `collision`, `missed`,
+    /// `timeout`, `aborted`).
+    pub failures_by_reason: BTreeMap<String, usize>,
+    /// Trajectories the generator had to bound to the trained range, or whose elbow it moved.
+    pub clamped_trajectories: usize,
+    pub projected_trajectories: usize,
     pub placement: String,
+    pub start_noise_rad: f64,
+    pub table_height_offset_m: f64,
     pub seed: u64,
     pub tool_point: String,
-    /// `trial N at (x, y): reason`, one per failed trial.
+    /// `trial N at (x, y): reason: words`, one per failed trial.
     pub failures: Vec<String>,
+}
+
+/// What the report says about the conditions it was measured under.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Conditions {
+    pub placement: String,
+    pub start_noise_rad: f64,
+    pub table_height_offset_m: f64,
+    pub seed: u64,
+    pub tool_point: String,
 }
 
 #[derive(Debug, Default)]
@@ -46,18 +95,10 @@ pub struct Tally {
     outcomes: Vec<Outcome>,
     latencies_secs: Vec<f64>,
     inference_secs: Vec<f64>,
-    pub rejected: usize,
-    pub aborted: usize,
-    pub timed_out: usize,
-    failures: Vec<String>,
 }
 
 impl Tally {
-    pub fn add(&mut self, outcome: Outcome, where_m: (f64, f64)) {
-        if !outcome.success {
-            let (x, y) = where_m;
-            self.failures.push(format!("trial {} at ({x:.3}, {y:.3}) m: {}", outcome.trial, outcome.reason));
-        }
+    pub fn add(&mut self, outcome: Outcome) {
         self.outcomes.push(outcome);
     }
 
@@ -70,34 +111,51 @@ impl Tally {
         &self.outcomes
     }
 
-    pub fn report(&self, placement: &str, seed: u64, tool_point: &str) -> Report {
+    pub fn report(&self, conditions: Conditions) -> Report {
         let trials = self.outcomes.len();
         let successes = self.outcomes.iter().filter(|o| o.success).count();
         let errors: Vec<f64> =
             self.outcomes.iter().filter_map(|o| o.hand_error_mm).filter(|e| e.is_finite()).collect();
+        let lateral: Vec<f64> =
+            self.outcomes.iter().filter_map(|o| o.lateral_error_mm).filter(|e| e.is_finite()).collect();
         let chosen: Vec<&Outcome> = self.outcomes.iter().filter(|o| o.arm.is_some()).collect();
         let right_arm = chosen.iter().filter(|o| o.expected_arm.is_none() || o.expected_arm == o.arm).count();
+        let search: Vec<f64> = self.outcomes.iter().filter_map(|o| o.search_secs).collect();
+        let mut failures_by_reason = BTreeMap::new();
+        for failure in self.outcomes.iter().filter_map(|o| o.failure.clone()) {
+            *failures_by_reason.entry(failure).or_insert(0) += 1;
+        }
         Report {
             trials,
             successes,
             success_rate: ratio(successes, trials),
             mean_error_mm: mean(&errors),
             max_error_mm: errors.iter().copied().fold(f64::NAN, f64::max),
+            mean_lateral_error_mm: mean(&lateral),
             arm_choice_accuracy: ratio(right_arm, chosen.len()),
             latency_p50_ms: percentile(&self.latencies_secs, 0.50) * 1e3,
             latency_p99_ms: percentile(&self.latencies_secs, 0.99) * 1e3,
             latency_samples: self.latencies_secs.len(),
             inference_p50_ms: percentile(&self.inference_secs, 0.50) * 1e3,
             inference_p99_ms: percentile(&self.inference_secs, 0.99) * 1e3,
-            rejected: self.rejected,
-            aborted: self.aborted,
-            timed_out: self.timed_out,
-            placement: placement.to_string(),
-            seed,
-            tool_point: tool_point.to_string(),
-            failures: self.failures.clone(),
+            search_time_p50_ms: percentile(&search, 0.50) * 1e3,
+            search_time_p99_ms: percentile(&search, 0.99) * 1e3,
+            failures_by_reason,
+            clamped_trajectories: self.outcomes.iter().filter(|o| o.clamped_values > 0).count(),
+            projected_trajectories: self.outcomes.iter().filter(|o| o.projected_points > 0).count(),
+            placement: conditions.placement,
+            start_noise_rad: conditions.start_noise_rad,
+            table_height_offset_m: conditions.table_height_offset_m,
+            seed: conditions.seed,
+            tool_point: conditions.tool_point,
+            failures: self.outcomes.iter().filter(|o| !o.success).map(describe_failure).collect(),
         }
     }
+}
+
+fn describe_failure(o: &Outcome) -> String {
+    let reason = o.failure.as_deref().unwrap_or("unknown");
+    format!("trial {} at ({:.3}, {:.3}) m: {reason}: {}", o.trial, o.x_m, o.y_m, o.reason)
 }
 
 fn ratio(part: usize, whole: usize) -> f64 {

@@ -1,0 +1,111 @@
+//! The robot side knows only what a real robot could: on every shipped pipeline, the simulated
+//! world's ground truth (`SimScene`) reaches the simulator and the trials harness alone, the grasp
+//! command says nothing about where, and the arm acts only on the gaze's ready views. Gaze
+//! parameters outside Pepper's head limits are refused when the file is validated.
+
+use graspflow_launch::load;
+use graspflow_schemas::graspflow_msgs::{GraspRequest, SimScene};
+use graspflow_schemas::Message;
+use graspflow_sdk::ProgramInfo;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn catalog() -> Vec<ProgramInfo> {
+    vec![
+        graspflow_sim::node::PROGRAM,
+        graspflow_camera::node::PROGRAM,
+        graspflow_detector::node::PROGRAM,
+        graspflow_gaze::node::PROGRAM,
+        graspflow_selector::node::PROGRAM,
+        graspflow_generator::node::PROGRAM,
+        graspflow_executor::node::PROGRAM,
+        graspflow_executor::naoqi_node::PROGRAM,
+        graspflow_trials::node::PROGRAM,
+        graspflow_recorder::PROGRAM,
+        graspflow_echo::PROGRAM,
+        graspflow_testkit::COUNTER,
+        graspflow_testkit::SINK,
+    ]
+}
+
+fn shipped() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("pipelines/")
+        .map(|entry| entry.expect("entry").path())
+        .filter(|path| path.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn only_the_simulator_and_the_trials_harness_see_the_scene() {
+    let files = shipped();
+    assert!(files.len() >= 5, "{files:?}");
+    for file in files {
+        let graph = load(&file, &[], &catalog()).unwrap_or_else(|err| panic!("{err}"));
+        for node in &graph.nodes {
+            let program = format!("{:?}", node.executable);
+            for (port, input) in &node.inputs {
+                if input.msg_type == SimScene::TYPE_NAME {
+                    assert!(
+                        program.contains("pepper_sim") || program.contains("trials"),
+                        "{}: node {} ({program}) subscribes to the ground truth on {port}",
+                        file.display(),
+                        node.id
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_grasp_command_says_nothing_about_where() {
+    let definition = GraspRequest::DEFINITION;
+    for field in ["Point", "head_", "cube", "position"] {
+        assert!(!definition.contains(field), "GraspRequest carries {field}: {definition}");
+    }
+}
+
+#[test]
+fn the_selector_acts_on_the_gazes_ready_views_only() {
+    for name in ["grasp_sim.yaml", "grasp_pepper.yaml"] {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines").join(name);
+        let graph = load(&file, &[], &catalog()).unwrap_or_else(|err| panic!("{err}"));
+        let selector = graph.nodes.iter().find(|n| n.id == "selector").expect("selector");
+        let topic = &selector.inputs["detection"].topic;
+        let publisher = &graph.topics[topic].publisher;
+        assert_eq!(
+            publisher.as_deref(),
+            Some("gaze"),
+            "{name}: the selector's detections come from {publisher:?}"
+        );
+    }
+}
+
+#[test]
+fn gaze_parameters_outside_the_head_limits_are_refused_with_file_and_line() {
+    let dir = std::env::temp_dir().join(format!("graspflow-gaze-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines/grasp_sim.yaml"))
+            .expect("grasp_sim.yaml");
+    let bad = shipped.replace(
+        "    program: gaze\n",
+        "    program: gaze\n    params: {yaw_max_rad: 2.5, speed_fraction: 1.5}\n",
+    );
+    assert_ne!(bad, shipped);
+    let path = dir.join("bad_gaze.yaml");
+    std::fs::write(&path, &bad).expect("write");
+    let line = bad.lines().position(|l| l.contains("yaw_max_rad")).expect("line") + 1;
+    let output =
+        Command::new(env!("CARGO_BIN_EXE_graspflow")).arg("validate").arg(&path).output().expect("run");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{stderr}");
+    assert!(stderr.contains(&format!("{}:{line}:", path.display())), "{stderr}");
+    assert!(stderr.contains("yaw_max_rad must be a number from -2.08567 to 2.08567"), "{stderr}");
+    assert!(stderr.contains("speed_fraction"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
