@@ -15,6 +15,7 @@ use graspflow_schemas::std_msgs::Header;
 use graspflow_selector::{Selector, SelectorConfig};
 use graspflow_sim::body::Body;
 use graspflow_sim::camera::Intrinsics;
+use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Lighting, Renderer};
 use graspflow_trials::{percentile, plan_trials, PlacementMode};
 mod common;
@@ -26,21 +27,22 @@ use std::time::Instant;
 /// Frames of random placements seen from head views that show the mark, with their head state.
 fn frames(pepper: &Pepper, count: usize) -> Result<Vec<(Image, JointState)>> {
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
-    let setups = plan_trials(pepper, PlacementMode::Random, count as u32, 11)?;
+    let setups = plan_trials(pepper, PlacementMode::Random, count as u32, 11, 0.0);
+    let mut demonstrator = Demonstrator::new(pepper, &renderer, DemonstratorConfig::default(), 11);
     let mut body = Body::new(pepper, Default::default(), 0);
-    Ok(setups
+    setups
         .iter()
         .map(|s| {
-            let frame =
-                renderer.render(s.head_yaw_rad, s.head_pitch_rad, Some(s.placement), &Lighting::default(), 0);
+            let (yaw, pitch) = demonstrator.head_view(&s.placement)?;
+            let frame = renderer.render(yaw, pitch, Some(s.placement), &Lighting::default(), 0);
             let mut image = Image::rgb8(Header::new(Time::now(), "camera"), frame.width, frame.height);
             image.data = frame.rgb;
-            let _ = body.place("HeadYaw", s.head_yaw_rad);
-            let _ = body.place("HeadPitch", s.head_pitch_rad);
+            let _ = body.place("HeadYaw", yaw);
+            let _ = body.place("HeadPitch", pitch);
             let state = body.joint_state(image.header.stamp);
-            (image, state)
+            Ok((image, state))
         })
-        .collect())
+        .collect()
 }
 
 /// Detector, selector and generator called one after the other on each frame: no transport.

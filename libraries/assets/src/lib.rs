@@ -39,6 +39,9 @@ const MODEL: &[Embedded] = &[
 
 const MODEL_DIR: &str = "models/pepper-sim";
 
+/// DejaVu Sans (its licence beside it in `libraries/assets/fonts/`), for the figures programs draw.
+pub const DEJAVU_SANS: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+
 /// The environment variable naming a data folder that overrides the shipped defaults.
 pub const DATA_ENV: &str = "GRASPFLOW_DATA";
 
@@ -136,6 +139,3 @@ mod tests {
         std::fs::remove_dir_all(&dir).expect("clean up");
     }
 }
-
-/// DejaVu Sans (its licence beside it in `libraries/assets/fonts/`), for the figures programs draw.
-pub const DEJAVU_SANS: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");

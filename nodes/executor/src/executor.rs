@@ -256,11 +256,11 @@ impl Executor {
 
     /// The hand closing at the reached goal, when configured and the plan moves a hand.
     fn closing_plan(&self, running: &Running) -> Option<Plan> {
-        let closed = self.config.close_hand_to?;
-        let hand = running.plan.joint_names.iter().position(|name| name.ends_with("Hand"))?;
         if running.phase == Phase::Close {
             return None;
         }
+        let closed = self.config.close_hand_to?;
+        let hand = running.plan.joint_names.iter().position(|name| name.ends_with("Hand"))?;
         let open = running.plan.goal().to_vec();
         let mut shut = open.clone();
         shut[hand] = closed;

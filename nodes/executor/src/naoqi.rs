@@ -4,6 +4,7 @@
 //! over loopback TCP.
 
 use crate::plan::Plan;
+use graspflow_sdk::{Context, NodeError};
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Write};
 use std::net::{TcpStream, ToSocketAddrs};
@@ -20,6 +21,21 @@ pub enum SidecarError {
     Io { address: String, op: &'static str, cause: String },
     #[error("NAOqi sidecar at {address}: {op} refused: {message}")]
     Refused { address: String, op: &'static str, message: String },
+}
+
+/// The robot backend a node's `backend` parameter names: `topic` (none: set-points on a topic
+/// only) or `naoqi` (the sidecar at `naoqi_sidecar`, default 127.0.0.1:7460, connected now).
+pub fn backend_from_params(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
+    let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
+    let backend: String = ctx.param_or("backend", "topic".to_string())?;
+    match backend.as_str() {
+        "topic" => Ok(None),
+        "naoqi" => {
+            let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
+            NaoqiSidecar::connect(&address).map(Some).map_err(|err| fail(err.to_string()))
+        }
+        other => Err(fail(format!("parameter backend: {other:?} is not a backend (topic | naoqi)"))),
+    }
 }
 
 #[derive(Debug)]

@@ -1,6 +1,6 @@
 //! The `executor` node program (ports and parameters in the crate docs).
 
-use crate::naoqi::NaoqiSidecar;
+use crate::naoqi::{backend_from_params, NaoqiSidecar};
 use crate::{ArmLimits, Executor, ExecutorConfig, Output, ValidationConfig};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::graspflow_msgs::{ExecutionStatus, GraspRequest};
@@ -140,21 +140,8 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
         grasp_request: ctx.has_input("grasp_request").then(|| ctx.input("grasp_request")).transpose()?,
         joint_commands: ctx.output("joint_commands")?,
         status: ctx.output("status")?,
-        naoqi: naoqi(ctx)?,
+        naoqi: backend_from_params(ctx)?,
     })
-}
-
-fn naoqi(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
-    let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
-    let backend: String = ctx.param_or("backend", "topic".to_string())?;
-    match backend.as_str() {
-        "topic" => Ok(None),
-        "naoqi" => {
-            let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
-            NaoqiSidecar::connect(&address).map(Some).map_err(|err| fail(err.to_string()))
-        }
-        other => Err(fail(format!("parameter backend: {other:?} is not a backend (topic | naoqi)"))),
-    }
 }
 
 fn limits(ctx: &Context) -> Result<[ArmLimits; 2], NodeError> {

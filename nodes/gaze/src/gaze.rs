@@ -349,8 +349,10 @@ impl Gaze {
         detection: Option<&MarkerDetection>,
         reason: &str,
     ) -> GazeOutput {
-        let head = self.readings.back().map_or((f64::NAN, f64::NAN), |(_, a)| *a);
-        let head = detection.and_then(|d| self.reading_at(secs(&d.header.stamp))).unwrap_or(head);
+        let head = detection
+            .and_then(|d| self.reading_at(secs(&d.header.stamp)))
+            .or_else(|| self.readings.back().map(|(_, a)| *a))
+            .unwrap_or((f64::NAN, f64::NAN));
         let stamp = detection.map_or_else(|| Time::from_nanos((at_secs * 1e9) as u64), |d| d.header.stamp);
         GazeOutput::Status(GazeStatus {
             header: Header::new(stamp, ""),

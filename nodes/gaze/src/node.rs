@@ -1,7 +1,7 @@
 //! The `gaze` node program (ports and parameters in the crate docs).
 
 use crate::{Gaze, GazeConfig, GazeOutput, HeadAngles, HeadLimits};
-use graspflow_executor::naoqi::NaoqiSidecar;
+use graspflow_executor::naoqi::{backend_from_params, NaoqiSidecar};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{GazeStatus, GraspRequest, MarkerDetection, GAZE_IDLE};
@@ -185,22 +185,9 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
         head_commands: ctx.output("head_commands")?,
         ready: ctx.output("ready")?,
         status: ctx.output("status")?,
-        naoqi: naoqi(ctx)?,
+        naoqi: backend_from_params(ctx)?,
         speed_fraction: ctx.param_or("speed_fraction", GazeConfig::default().speed_fraction)?,
     })
-}
-
-fn naoqi(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
-    let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
-    let backend: String = ctx.param_or("backend", "topic".to_string())?;
-    match backend.as_str() {
-        "topic" => Ok(None),
-        "naoqi" => {
-            let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
-            NaoqiSidecar::connect(&address).map(Some).map_err(|err| fail(err.to_string()))
-        }
-        other => Err(fail(format!("parameter backend: {other:?} is not a backend (topic | naoqi)"))),
-    }
 }
 
 fn limits(ctx: &Context) -> Result<HeadLimits, NodeError> {
