@@ -1,6 +1,7 @@
 //! The main job end to end with real processes: `pipelines/grasp_sim.yaml` (simulator, camera,
-//! detector, arm selector, trajectory generator, executor, trials) runs a few grasps on the
-//! marked positions with the committed default model, ends by itself, and reports.
+//! detector, gaze, arm selector, trajectory generator, executor, trials) runs a few grasps on the
+//! marked positions with the committed default model, the head finding each cube itself, ends by
+//! itself, and reports, with the per-trial file and the success map beside the logs.
 
 use std::io::Read;
 use std::process::{Command, Stdio};
@@ -82,4 +83,15 @@ fn the_sim_grasp_pipeline_grasps_and_reports() {
     let run_dir = std::fs::read_dir(&runs).expect("runs").flatten().next().expect("one run").path();
     let sim_log = std::fs::read_to_string(run_dir.join("pepper.log")).expect("pepper.log");
     assert!(!sim_log.contains("outside the joint limits"), "a set-point beyond a limit reached the arm");
+
+    assert!(report["failures_by_reason"].is_object(), "{report}");
+    assert!(report["search_time_p50_ms"].as_f64().is_some_and(|ms| ms > 0.0), "{report}");
+    let lines = std::fs::read_to_string(run_dir.join("trials.jsonl")).expect("trials.jsonl");
+    assert_eq!(lines.lines().count() as u64, TRIALS, "{lines}");
+    for line in lines.lines() {
+        let trial: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        assert!(trial["success"].is_boolean() && trial["x_m"].is_f64(), "{trial}");
+    }
+    let map = std::fs::read(run_dir.join("success_map.png")).expect("success_map.png");
+    assert_eq!(&map[1..4], b"PNG");
 }

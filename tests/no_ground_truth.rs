@@ -63,10 +63,10 @@ fn only_the_simulator_and_the_trials_harness_see_the_scene() {
 
 #[test]
 fn the_grasp_command_says_nothing_about_where() {
-    let definition = GraspRequest::DEFINITION;
-    for field in ["Point", "head_", "cube", "position"] {
-        assert!(!definition.contains(field), "GraspRequest carries {field}: {definition}");
-    }
+    // Its own fields: the lines before the first dependency, without comments.
+    let own = GraspRequest::DEFINITION.split("\n=====").next().unwrap_or_default();
+    let fields: Vec<&str> = own.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')).collect();
+    assert_eq!(fields, ["std_msgs/Header header", "uint32 trial"], "{own}");
 }
 
 #[test]

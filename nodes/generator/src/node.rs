@@ -37,15 +37,16 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
     let model: PathBuf = ctx.param_or_else("model", default_model_dir)?;
     let duration_secs: f64 = ctx.param_or("duration_secs", 2.5)?;
+    // Subscribed before the model loads: a choice made meanwhile waits in the queue.
+    let mut choices = ctx.input::<ArmChoice>("choice")?;
+    let mut joint_states = ctx.input::<JointState>("joint_states")?;
+    let trajectories = ctx.output::<JointTrajectory>("trajectory")?;
+    let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
     let mut generator = Generator::load(&model, duration_secs).map_err(|err| NodeError::Failed {
         node: ctx.id().to_string(),
         message: format!("parameter model: {err}"),
     })?;
     tracing::info!(model = %model.display(), duration_secs, "GRUs loaded");
-    let mut choices = ctx.input::<ArmChoice>("choice")?;
-    let mut joint_states = ctx.input::<JointState>("joint_states")?;
-    let trajectories = ctx.output::<JointTrajectory>("trajectory")?;
-    let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
     let mut projected = 0u64;
     while !ctx.should_stop() {
         let Some(choice) = receive(&mut choices, WAIT) else { continue };

@@ -14,7 +14,7 @@
 //! would not describe the same view).
 //!
 //! Parameters (defaults): `model` (folder with `svm.json`; the committed `models/pepper-sim`),
-//! `match_tolerance_secs` (0.025), `max_head_speed_rad_per_s` (0.05).
+//! `match_tolerance_secs` (0.05), `max_head_speed_rad_per_s` (0.05).
 
 pub mod node;
 mod selector;

@@ -17,7 +17,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     summary: "choose the arm for a detected mark: RBF SVM on {Cx, Cy, HeadPitch, HeadYaw}",
     params: &[
         ParamInfo::new("model", ParamKind::String, "model folder holding svm.json (models/pepper-sim)"),
-        ParamInfo::new("match_tolerance_secs", ParamKind::PositiveNumber, "frame to joint state (0.025)"),
+        ParamInfo::new("match_tolerance_secs", ParamKind::PositiveNumber, "frame to joint state (0.05)"),
         ParamInfo::new("max_head_speed_rad_per_s", ParamKind::PositiveNumber, "skip while turning (0.05)"),
     ],
     inputs: Ports::Fixed(&[
@@ -33,10 +33,11 @@ const WAIT: Duration = Duration::from_millis(5);
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
-    let mut selector = selector(ctx)?;
+    // Subscribed before the SVM loads: a detection made meanwhile waits in the queue.
     let mut detections = ctx.input::<MarkerDetection>("detection")?;
     let mut joint_states = ctx.input::<JointState>("joint_states")?;
     let choices = ctx.output::<ArmChoice>("choice")?;
+    let mut selector = selector(ctx)?;
     let (mut chosen, mut skipped) = (0u64, 0u64);
     while !ctx.should_stop() {
         let Some(detection) = receive(&mut detections, WAIT) else { continue };
@@ -52,7 +53,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             Err(Skip::NoMark) => skipped += 1,
             Err(skip) => {
                 skipped += 1;
-                tracing::debug!(skipped, "no choice for a detection: {skip}");
+                tracing::warn!(skipped, "no choice for a detection: {skip}");
             }
         }
     }

@@ -17,7 +17,9 @@ pub struct SelectorConfig {
 
 impl Default for SelectorConfig {
     fn default() -> Self {
-        Self { match_tolerance_secs: 0.025, max_head_speed_rad_per_s: 0.05 }
+        // 2.5 periods of 50 Hz joint states: on a loaded machine two states arrive up to ~30 ms
+        // apart, and the speed check already refuses a head that moved in between.
+        Self { match_tolerance_secs: 0.05, max_head_speed_rad_per_s: 0.05 }
     }
 }
 
