@@ -119,6 +119,27 @@ fn a_plan_reaches_almotion_and_a_stop_kills_it() {
 }
 
 #[test]
+fn head_set_points_reach_set_angles_with_their_speed_fraction() {
+    let dir = std::env::temp_dir().join(format!("gf-test-naoqi-head-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let (_processes, address, record) = bridge(&dir);
+    let mut robot = connect(&address);
+    robot.set_angles(&["HeadYaw", "HeadPitch"], &[0.2, 0.3], 0.3).expect("set_angles");
+    let head = ["HeadYaw".to_string(), "HeadPitch".to_string()];
+    assert_eq!(robot.angles(&head).expect("angles"), [0.2, 0.3]);
+    let calls = calls(&record);
+    let call = calls.iter().find(|c| c["call"] == "setAngles").expect("called");
+    assert_eq!(call["names"], serde_json::json!(head));
+    assert_eq!(call["fraction"].as_f64(), Some(0.3));
+    match robot.set_angles(&["HeadYaw"], &[0.1], 1.5) {
+        Err(SidecarError::Refused { op: "set_angles", message, .. }) => {
+            assert!(message.contains("fraction"), "{message}")
+        }
+        other => panic!("a fraction above 1 was not refused: {other:?}"),
+    }
+}
+
+#[test]
 fn no_sidecar_is_a_connect_error_naming_the_address() {
     let address = format!("127.0.0.1:{}", free_port());
     let err = NaoqiSidecar::connect(&address).expect_err("nothing listens");

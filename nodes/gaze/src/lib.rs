@@ -1,5 +1,5 @@
 //! **`gaze`**: the robot finds the cube itself. When a grasp is asked for, the head searches for
-//! the red mark (a serpentine raster over the workspace, within the head's limits and at a share
+//! the red mark (a raster over the workspace, middle row first, within the head's limits and at a share
 //! of its top speed), confirms it in several consecutive detections, brings it to where the
 //! demonstrations saw it by visual servoing on (Cx, Cy) with head yaw and pitch, and waits until
 //! the head has settled (every stamped joint reading of the last `settle_secs` on the set-point).
