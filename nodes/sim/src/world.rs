@@ -22,6 +22,9 @@ pub const HAND_OPEN_ABOVE: f64 = 0.6;
 pub const HAND_CLOSED_BELOW: f64 = 0.25;
 /// The table top's thickness: a point of the arm inside it, over the table, is a collision.
 pub const TABLE_THICKNESS_M: f64 = 0.03;
+/// A point of the arm is judged against the table once it has been this far above the top: the
+/// first samples of a point rising from below the table would otherwise set the clearance.
+pub const RISEN_ABOVE_M: f64 = 0.005;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldConfig {
@@ -70,8 +73,9 @@ pub struct World {
     /// Lowest clearance of each arm's forearm and hand above the table top, over the table,
     /// since [`World::reset_clearance`].
     clearance_m: [f64; 2],
-    /// Which of each arm's [`arm_points`] have been above the table top since the reset.
-    risen: [[bool; ARM_POINTS]; 2],
+    /// The highest each of each arm's [`arm_points`] has been above the table top since the
+    /// reset, once that is `RISEN_ABOVE_M` or more (`None` before).
+    peaks: [[Option<f64>; ARM_POINTS]; 2],
 }
 
 impl World {
@@ -87,7 +91,7 @@ impl World {
             rng,
             elapsed_secs: 0.0,
             clearance_m: [f64::INFINITY; 2],
-            risen: [[false; ARM_POINTS]; 2],
+            peaks: [[None; ARM_POINTS]; 2],
         }
     }
 
@@ -135,7 +139,7 @@ impl World {
     /// Starts tracking the arms' clearance afresh (a new trial).
     pub fn reset_clearance(&mut self) {
         self.clearance_m = [f64::INFINITY; 2];
-        self.risen = [[false; ARM_POINTS]; 2];
+        self.peaks = [[None; ARM_POINTS]; 2];
     }
 
     /// The lowest clearance of `arm` above the table top since the last reset; negative when a
@@ -145,20 +149,26 @@ impl World {
     }
 
     /// Updates `arm`'s lowest clearance: the height above the table top of each of its points
-    /// that is over the table and has been above the top since the reset. The demonstrated start
-    /// holds the hand under the table's near part (a limitation of the scene, see the simulator
-    /// docs), so a part rising from below is not judged; one coming down onto the table is.
+    /// that is over the table, has been `RISEN_ABOVE_M` above the top since the reset, and is
+    /// coming down from the highest it has been. The demonstrated start holds the hand under the
+    /// table's near part (a limitation of the scene, see the simulator docs), so a part rising from
+    /// below is not judged; one coming down onto the table is.
     fn track_clearance(&mut self, arm: Arm) {
         let top_z = self.cube.map_or(crate::scene::TABLE_TOP_Z_M, |c| c.table_top_z_m());
         let side = usize::from(arm == Arm::Right);
         let points = arm_points(&self.pepper, arm, &self.body.arm_angles(arm));
-        for (point, risen) in points.iter().zip(&mut self.risen[side]) {
+        for (point, peak) in points.iter().zip(&mut self.peaks[side]) {
             let over = (TABLE_X_M.0..=TABLE_X_M.1).contains(&point.x)
                 && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&point.y);
             let height = point.z - top_z;
-            *risen |= height >= 0.0;
-            if over && *risen && height > -TABLE_THICKNESS_M {
-                self.clearance_m[side] = self.clearance_m[side].min(height);
+            match peak {
+                Some(highest) if height >= *highest => *highest = height,
+                Some(_) if over && height > -TABLE_THICKNESS_M => {
+                    self.clearance_m[side] = self.clearance_m[side].min(height);
+                }
+                Some(_) => {}
+                None if height >= RISEN_ABOVE_M => *peak = Some(height),
+                None => {}
             }
         }
     }
