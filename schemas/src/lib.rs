@@ -10,14 +10,19 @@
 
 #[macro_use]
 mod definitions;
+#[macro_use]
+mod viz_definitions;
 pub mod builtin_interfaces;
 mod cdr;
+pub mod foxglove_msgs;
 pub mod geometry_msgs;
 pub mod graspflow_msgs;
 mod registry;
 pub mod sensor_msgs;
 pub mod std_msgs;
+pub mod tf2_msgs;
 pub mod trajectory_msgs;
+pub mod visualization_msgs;
 
 pub use cdr::{decode, encode, encode_into, encoded_len, DecodeError, EncodeError, CDR_LE_HEADER};
 pub use registry::{type_info, type_info_by_hash, TypeInfo, ALL_TYPES};

@@ -1,7 +1,10 @@
 //! Every message type by its ROS 2 name, for tools that meet a type only as a string
 //! (pipeline files, topic taps, recordings).
 
-use crate::{graspflow_msgs, sensor_msgs, std_msgs, trajectory_msgs, DecodeError, Message};
+use crate::{
+    foxglove_msgs, graspflow_msgs, sensor_msgs, std_msgs, tf2_msgs, trajectory_msgs, visualization_msgs,
+    DecodeError, Message,
+};
 
 /// What a tool needs to know of a message type it only knows by name.
 #[derive(Clone, Copy, Debug)]
@@ -30,7 +33,7 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 13] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 18] = type_infos![
     std_msgs::Header,
     std_msgs::Bool,
     sensor_msgs::Image,
@@ -44,6 +47,11 @@ pub static ALL_TYPES: [TypeInfo; 13] = type_infos![
     graspflow_msgs::GraspResult,
     graspflow_msgs::TrajectoryTiming,
     graspflow_msgs::ExecutionStatus,
+    std_msgs::StringMsg,
+    tf2_msgs::TFMessage,
+    sensor_msgs::CameraInfo,
+    visualization_msgs::Marker,
+    foxglove_msgs::ImageAnnotations,
 ];
 
 /// The type with this ROS 2 name (`sensor_msgs/msg/Image`).
@@ -111,6 +119,26 @@ macro_rules! with_message_type {
             }
             "graspflow_msgs/msg/ExecutionStatus" => {
                 type $T = $crate::graspflow_msgs::ExecutionStatus;
+                $body
+            }
+            "std_msgs/msg/String" => {
+                type $T = $crate::std_msgs::StringMsg;
+                $body
+            }
+            "tf2_msgs/msg/TFMessage" => {
+                type $T = $crate::tf2_msgs::TFMessage;
+                $body
+            }
+            "sensor_msgs/msg/CameraInfo" => {
+                type $T = $crate::sensor_msgs::CameraInfo;
+                $body
+            }
+            "visualization_msgs/msg/Marker" => {
+                type $T = $crate::visualization_msgs::Marker;
+                $body
+            }
+            "foxglove_msgs/msg/ImageAnnotations" => {
+                type $T = $crate::foxglove_msgs::ImageAnnotations;
                 $body
             }
             _ => $unknown,

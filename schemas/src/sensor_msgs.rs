@@ -1,4 +1,4 @@
-//! `sensor_msgs`: camera images and joint states.
+//! `sensor_msgs`: camera images, their calibration, and joint states.
 
 use crate::std_msgs::Header;
 use crate::Message;
@@ -61,4 +61,50 @@ impl Message for JointState {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+}
+
+/// ROS 2 `sensor_msgs/msg/CameraInfo`: a camera's calibration, published beside its images
+/// with the same header. `k` is row-major 3x3, `p` row-major 3x4, `d` per `distortion_model`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CameraInfo {
+    pub header: Header,
+    pub height: u32,
+    pub width: u32,
+    pub distortion_model: String,
+    pub d: Vec<f64>,
+    pub k: [f64; 9],
+    pub r: [f64; 9],
+    pub p: [f64; 12],
+    pub binning_x: u32,
+    pub binning_y: u32,
+    pub roi: RegionOfInterest,
+}
+
+/// ROS 2 `sensor_msgs/msg/RegionOfInterest`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RegionOfInterest {
+    pub x_offset: u32,
+    pub y_offset: u32,
+    pub height: u32,
+    pub width: u32,
+    pub do_rectify: bool,
+}
+
+impl Message for CameraInfo {
+    const TYPE_NAME: &'static str = "sensor_msgs/msg/CameraInfo";
+    const DEFINITION: &'static str = concat!(
+        camera_info_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+        dependency!("sensor_msgs/RegionOfInterest", region_of_interest_msg!()),
+    );
+}
+
+/// ROS 2 `sensor_msgs/msg/CompressedImage` (here only as a part of `Marker`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompressedImage {
+    pub header: Header,
+    pub format: String,
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
 }

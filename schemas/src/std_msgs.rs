@@ -1,4 +1,5 @@
-//! `std_msgs`: the standard header, and `Bool` (the emergency stop).
+//! `std_msgs`: the standard header, `Bool` (the emergency stop), `String` (the robot
+//! description) and `ColorRGBA` (markers).
 
 use crate::builtin_interfaces::Time;
 use crate::Message;
@@ -32,4 +33,30 @@ pub struct Bool {
 impl Message for Bool {
     const TYPE_NAME: &'static str = "std_msgs/msg/Bool";
     const DEFINITION: &'static str = bool_msg!();
+}
+
+/// ROS 2 `std_msgs/msg/String` (named so that it does not shadow Rust's `String`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StringMsg {
+    pub data: String,
+}
+
+impl Message for StringMsg {
+    const TYPE_NAME: &'static str = "std_msgs/msg/String";
+    const DEFINITION: &'static str = string_msg!();
+}
+
+/// ROS 2 `std_msgs/msg/ColorRGBA`, each channel 0..1.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ColorRGBA {
+    pub r: f32,
+    pub g: f32,
+    pub b: f32,
+    pub a: f32,
+}
+
+impl ColorRGBA {
+    pub const fn new(r: f32, g: f32, b: f32, a: f32) -> Self {
+        Self { r, g, b, a }
+    }
 }

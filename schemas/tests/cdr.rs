@@ -1,11 +1,17 @@
 //! CDR encoding: ROS 2 byte layout, round trips, and garbage that must not panic.
 
 use graspflow_schemas::builtin_interfaces::{Duration, Time};
+use graspflow_schemas::foxglove_msgs::{CircleAnnotation, ImageAnnotations, Point2};
 use graspflow_schemas::geometry_msgs::Point;
+use graspflow_schemas::geometry_msgs::{Transform, TransformStamped, Vector3};
 use graspflow_schemas::graspflow_msgs::*;
+use graspflow_schemas::sensor_msgs::CameraInfo;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::std_msgs::StringMsg;
+use graspflow_schemas::tf2_msgs::TFMessage;
 use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use graspflow_schemas::visualization_msgs::{Marker, MARKER_LINE_STRIP};
 use graspflow_schemas::{type_info, with_message_type, DecodeError, Message, ALL_TYPES};
 use proptest::prelude::*;
 
@@ -104,6 +110,34 @@ fn every_type_round_trips() {
         tool_point: "naoqi_hand".into(),
         ..Default::default()
     });
+    round_trip(StringMsg { data: "<robot name=\"pepper\"/>".into() });
+    round_trip(TFMessage {
+        transforms: vec![TransformStamped {
+            header: header(),
+            child_frame_id: "Neck".into(),
+            transform: Transform { translation: Vector3 { x: 0.0, y: 0.0, z: 0.17 }, ..Default::default() },
+        }],
+    });
+    round_trip(Marker {
+        header: header(),
+        marker_type: MARKER_LINE_STRIP,
+        points: vec![Point { x: 0.1, y: 0.2, z: 0.3 }; 3],
+        ..Default::default()
+    });
+    let circle =
+        CircleAnnotation { position: Point2 { x: 160.5, y: 99.0 }, diameter: 12.0, ..Default::default() };
+    round_trip(ImageAnnotations { circles: vec![circle], ..Default::default() });
+}
+
+#[test]
+fn camera_info_matrices_are_fixed_arrays_without_a_length() {
+    let info = CameraInfo { header: header(), k: [1.0; 9], d: vec![0.5; 5], ..Default::default() };
+    let bytes = info.encode().expect("encode");
+    // header (4 + 4 + 4 + 27 chars + NUL = 40), height, width, "" (4 + 1), pad to 56, d: 4 + pad
+    // + 5 doubles, then k, r and p as 30 doubles with no count, binnings and the ROI.
+    let with_counts = 4 + 40 + 8 + 5 + 3 + 8 + 40 + 30 * 8 + 8 + 17;
+    assert_eq!(bytes.len(), with_counts);
+    assert_eq!(CameraInfo::decode(&bytes).expect("decode"), info);
 }
 
 #[test]
