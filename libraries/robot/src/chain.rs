@@ -42,7 +42,7 @@ pub struct Chain {
 #[derive(Clone, Debug)]
 pub struct Description {
     path: String,
-    robot: urdf_rs::Robot,
+    pub(crate) robot: urdf_rs::Robot,
 }
 
 impl Description {
@@ -51,6 +51,13 @@ impl Description {
         let robot = urdf_rs::read_file(path)
             .map_err(|err| DescriptionError::Parse { path: shown.clone(), message: err.to_string() })?;
         Ok(Self { path: shown, robot })
+    }
+
+    /// A description from URDF text; `name` is what errors call it (a file name, a topic).
+    pub fn parse(urdf_text: &str, name: &str) -> Result<Self, DescriptionError> {
+        let robot = urdf_rs::read_from_string(urdf_text)
+            .map_err(|err| DescriptionError::Parse { path: name.into(), message: err.to_string() })?;
+        Ok(Self { path: name.into(), robot })
     }
 
     /// The joints from `root` to `tip`, in order.
@@ -73,7 +80,7 @@ impl Description {
     }
 }
 
-fn chain_joint(joint: &urdf_rs::Joint) -> ChainJoint {
+pub(crate) fn chain_joint(joint: &urdf_rs::Joint) -> ChainJoint {
     let [x, y, z] = *joint.origin.xyz;
     let [roll, pitch, yaw] = *joint.origin.rpy;
     let parent_from_joint = Isometry3::from_parts(

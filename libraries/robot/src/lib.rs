@@ -7,13 +7,19 @@
 //!   (`torso_from_camera`). Frames: torso, x forward, y left, z up; metres and radians.
 //! - [`anticollision`]: NAOqi's elbow limits as a function of elbow yaw.
 //! - [`ik`]: position IK of a tool point within joint and anti-collision limits.
+//! - [`LinkJoint`] and [`Description::link_joints`]: the whole joint tree, for a transform tree.
+//! - [`camera`]: the bottom camera's calibration; [`visuals`]: a stick figure for viewers.
 
 pub mod anticollision;
+pub mod camera;
 mod chain;
 pub mod ik;
 mod pepper;
 mod tool;
+mod tree;
+pub mod visuals;
 
 pub use chain::{Chain, ChainJoint, Description, DescriptionError, Revolute};
 pub use pepper::{default_urdf, Arm, ArmAngles, BodyJoint, Pepper, ARM_JOINTS};
 pub use tool::ToolPoint;
+pub use tree::LinkJoint;

@@ -20,18 +20,9 @@ pub struct Intrinsics {
 
 impl Default for Intrinsics {
     fn default() -> Self {
-        Self {
-            width: 320,
-            height: 240,
-            fx: 278.236,
-            fy: 279.380,
-            cx: 156.194,
-            cy: 126.007,
-            k1: -0.0481870,
-            k2: 0.0201858,
-            p1: 0.0030362,
-            p2: -0.0017224,
-        }
+        let c = graspflow_robot::camera::Calibration::PEPPER_BOTTOM;
+        let [k1, k2, p1, p2, _] = c.distortion;
+        Self { width: c.width, height: c.height, fx: c.fx, fy: c.fy, cx: c.cx, cy: c.cy, k1, k2, p1, p2 }
     }
 }
 
