@@ -3,7 +3,8 @@
 use crate::convert::{to_rgb8, Layout, RawFrame};
 use crate::folder::{FileError, FolderSource};
 use graspflow_schemas::builtin_interfaces::Time;
-use graspflow_schemas::sensor_msgs::Image;
+use graspflow_robot::camera::Calibration;
+use graspflow_schemas::sensor_msgs::{CameraInfo, Image};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
 use graspflow_sdk::{
@@ -25,9 +26,13 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("height", ParamKind::Count, "published height (240)"),
         ParamInfo::new("loop", ParamKind::Bool, "repeat a folder or video (false)"),
         ParamInfo::new("frame_id", ParamKind::String, "frame of the images (CameraBottom_optical_frame)"),
+        ParamInfo::new("calibration", ParamKind::String, "intrinsics on camera_info: pepper_bottom (pepper_bottom)"),
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "input", msg_type: Some(Image::TYPE_NAME) }]),
-    outputs: Ports::Fixed(&[PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) }]),
+    outputs: Ports::Fixed(&[
+        PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) },
+        PortInfo { name: "camera_info", msg_type: Some(CameraInfo::TYPE_NAME) },
+    ]),
     trigger: Trigger::Inputs,
 };
 
@@ -50,6 +55,8 @@ struct Camera {
     width: usize,
     height: usize,
     frame_id: String,
+    /// The calibration at the published size and where it goes, when `camera_info` is wired.
+    info: Option<(Calibration, Publisher<CameraInfo>)>,
     published: u64,
     skipped: u64,
 }
@@ -61,12 +68,14 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         width: ctx.param_or("width", 320usize)?,
         height: ctx.param_or("height", 240usize)?,
         frame_id: ctx.param_or("frame_id", "CameraBottom_optical_frame".to_string())?,
+        info: None,
         published: 0,
         skipped: 0,
     };
     if camera.width == 0 || camera.height == 0 {
         return Err(fail("parameters width and height must be at least 1".into()));
     }
+    camera.info = camera_info_output(ctx, camera.width as u32, camera.height as u32)?;
     let mut source = open_source(ctx).map_err(fail)?;
     let output = ctx.output::<Image>("image")?;
     let period = Duration::from_secs_f64(1.0 / ctx.param_or("fps", 30.0)?);
@@ -82,6 +91,28 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     }
     tracing::info!(published = camera.published, skipped = camera.skipped, "camera done");
     Ok(())
+}
+
+/// The `camera_info` output with its calibration scaled to the published size, if it is wired.
+fn camera_info_output(
+    ctx: &Context,
+    width: u32,
+    height: u32,
+) -> Result<Option<(Calibration, Publisher<CameraInfo>)>, NodeError> {
+    let name: String = ctx.param_or("calibration", "pepper_bottom".to_string())?;
+    let calibration = match name.as_str() {
+        "pepper_bottom" => Calibration::PEPPER_BOTTOM.scaled_to(width, height),
+        other => {
+            return Err(NodeError::Failed {
+                node: ctx.id().to_string(),
+                message: format!("parameter calibration: unknown calibration {other:?} (pepper_bottom)"),
+            })
+        }
+    };
+    if !ctx.has_output("camera_info") {
+        return Ok(None);
+    }
+    Ok(Some((calibration, ctx.output("camera_info")?)))
 }
 
 fn open_source(ctx: &Context) -> Result<Source, String> {
@@ -123,6 +154,9 @@ impl Camera {
         match self.next(source) {
             Next::Frame(image) => {
                 output.publish(&image)?;
+                if let Some((calibration, info)) = &self.info {
+                    info.publish(&calibration.camera_info(image.header.clone()))?;
+                }
                 self.published += 1;
             }
             Next::Skip(reason) => {

@@ -11,20 +11,22 @@
 //! |---|---|---|---|
 //! | `image` | out | `sensor_msgs/msg/Image` | 320x240 rgb8 bottom-camera frames at `fps` |
 //! | `joint_states` | out | `sensor_msgs/msg/JointState` | head, arms and hands at `joint_rate_hz` |
-//! | `grasp_result` | out | `graspflow_msgs/msg/GraspResult` | after each trial's motion settles |
+//! | `grasp_result` | out | `graspflow_msgs/msg/GraspResult` | the verdict of each trial |
+//! | `scene_markers` | out | `visualization_msgs/msg/Marker` | table, cube and mark for viewers (sim only), every `markers_secs` |
 //! | `joint_commands` | in | `sensor_msgs/msg/JointState` | position set-points by joint name |
-//! | `grasp_request` | in | `graspflow_msgs/msg/GraspRequest` | start a trial: cube, head, arms reset |
+//! | `head_commands` | in | `sensor_msgs/msg/JointState` | head set-points (head joints only) |
+//! | `scene` | in | `graspflow_msgs/msg/SimScene` | start a trial: cube, table, arm starts (sim only) |
 //!
 //! Parameters (defaults): `fps` (30), `joint_rate_hz` (50), `seed` (0), `noise_std` (2, 8-bit
-//! steps), `lighting_jitter` (0.1), `cube_x_m`/`cube_y_m` (0.25, 0.075; the cube before any
-//! request), `head_yaw_rad`/`head_pitch_rad` (0, 0.2), `tool` (`naoqi_hand`), `settle_secs` (0.3:
-//! how long an arm must rest after moving before a trial is judged), `trial_timeout_secs` (10),
-//! `start_scatter_rad` (0.1: how far each arm joint's start of a trial varies from the
-//! demonstrated initial state), `urdf` (the committed Pepper).
+//! steps), `lighting_jitter` (0.1), `encoder_noise_rad` (0.001), `head_lag_secs` (0.1),
+//! `cube_x_m`/`cube_y_m` (0.25, 0.075; the cube before any scene), `head_yaw_rad`/`head_pitch_rad`
+//! (0, 0.2), `tool` (`naoqi_hand`), `trial_timeout_secs` (30), `markers_secs` (0.5), `urdf` (the
+//! committed Pepper).
 
 pub mod body;
 pub mod camera;
 pub mod demonstrator;
+pub mod markers;
 pub mod node;
 pub mod referee;
 pub mod render;

@@ -14,6 +14,7 @@ use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{GraspResult, SimScene};
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
+use graspflow_schemas::visualization_msgs::Marker;
 use graspflow_schemas::Message;
 use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
 use graspflow_transport::{Publisher, Subscriber};
@@ -42,6 +43,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
             "a trial whose hand never closes fails after (30)",
         ),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
+        ParamInfo::new("markers_secs", ParamKind::PositiveNumber, "period of the scene markers (0.5)"),
     ],
     inputs: Ports::Fixed(&[
         PortInfo { name: "joint_commands", msg_type: Some(JointState::TYPE_NAME) },
@@ -52,6 +54,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "image", msg_type: Some(Image::TYPE_NAME) },
         PortInfo { name: "joint_states", msg_type: Some(JointState::TYPE_NAME) },
         PortInfo { name: "grasp_result", msg_type: Some(GraspResult::TYPE_NAME) },
+        PortInfo { name: "scene_markers", msg_type: Some(Marker::TYPE_NAME) },
     ]),
     trigger: Trigger::Clock,
 };
@@ -60,12 +63,14 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
 struct Settings {
     fps: f64,
     joint_rate_hz: f64,
+    markers_secs: f64,
 }
 
 struct Wiring {
     image: Option<Publisher<Image>>,
     joint_states: Option<Publisher<JointState>>,
     grasp_result: Option<Publisher<GraspResult>>,
+    scene_markers: Option<Publisher<Marker>>,
     joint_commands: Option<Subscriber<JointState>>,
     head_commands: Option<Subscriber<JointState>>,
     scene: Option<Subscriber<SimScene>>,
@@ -85,8 +90,9 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let mut ports = open_ports(ctx)?;
     let joint_period = Duration::from_secs_f64(1.0 / sim.settings.joint_rate_hz);
     let frame_period = Duration::from_secs_f64(1.0 / sim.settings.fps);
+    let markers_period = Duration::from_secs_f64(sim.settings.markers_secs);
     let start = Instant::now();
-    let (mut next_joints, mut next_frame) = (start, start);
+    let (mut next_joints, mut next_frame, mut next_markers) = (start, start, start);
     tracing::info!(fps = sim.settings.fps, joint_rate_hz = sim.settings.joint_rate_hz, "pepper_sim running");
     while !ctx.should_stop() {
         sim.apply_inputs(&mut ports, ctx.id());
@@ -101,6 +107,10 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             if let Some(image) = &ports.image {
                 image.publish(&sim.frame())?;
             }
+        }
+        if now >= next_markers {
+            next_markers += markers_period;
+            sim.publish_markers(&ports.scene_markers)?;
         }
         if let Some(result) = sim.referee.judge(&sim.world) {
             tracing::info!(
@@ -129,6 +139,7 @@ fn open_ports(ctx: &Context) -> Result<Wiring, NodeError> {
         image: ctx.has_output("image").then(|| ctx.output("image")).transpose()?,
         joint_states: ctx.has_output("joint_states").then(|| ctx.output("joint_states")).transpose()?,
         grasp_result: ctx.has_output("grasp_result").then(|| ctx.output("grasp_result")).transpose()?,
+        scene_markers: ctx.has_output("scene_markers").then(|| ctx.output("scene_markers")).transpose()?,
         joint_commands: ctx.has_input("joint_commands").then(|| ctx.input("joint_commands")).transpose()?,
         head_commands: ctx.has_input("head_commands").then(|| ctx.input("head_commands")).transpose()?,
         scene: ctx.has_input("scene").then(|| ctx.input("scene")).transpose()?,
@@ -158,8 +169,11 @@ impl Sim {
             tool,
             seed,
         };
-        let settings =
-            Settings { fps: ctx.param_or("fps", 30.0)?, joint_rate_hz: ctx.param_or("joint_rate_hz", 50.0)? };
+        let settings = Settings {
+            fps: ctx.param_or("fps", 30.0)?,
+            joint_rate_hz: ctx.param_or("joint_rate_hz", 50.0)?,
+            markers_secs: ctx.param_or("markers_secs", 0.5)?,
+        };
         let cube = Placement::at(ctx.param_or("cube_x_m", 0.25)?, ctx.param_or("cube_y_m", 0.075)?);
         let head = (ctx.param_or("head_yaw_rad", 0.0)?, ctx.param_or("head_pitch_rad", 0.2)?);
         let timeout_secs = ctx.param_or("trial_timeout_secs", 30.0)?;
@@ -227,6 +241,15 @@ impl Sim {
                 }
             }
         }
+    }
+
+    fn publish_markers(&self, port: &Option<Publisher<Marker>>) -> Result<(), NodeError> {
+        let Some(publisher) = port else { return Ok(()) };
+        let table = self.world.cube().unwrap_or_else(|| Placement::at(0.0, 0.0));
+        for marker in crate::markers::scene_markers(self.world.cube(), table, Time::now()) {
+            publisher.publish(&marker)?;
+        }
+        Ok(())
     }
 
     fn frame(&mut self) -> Image {
