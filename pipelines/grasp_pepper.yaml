@@ -30,6 +30,7 @@ nodes:
     params: {source: device, device: 0, fps: 30}
     outputs:
       image: {topic: /camera/image}
+      camera_info: {topic: /camera/camera_info}
   - id: detector
     program: marker_detector
     inputs:
@@ -74,3 +75,20 @@ nodes:
     outputs:
       joint_commands: {topic: /joint_commands}
       status: {topic: /execution/status}
+  # What viewers draw (Foxglove with --view, `graspflow mcap render`); nothing robot-side reads it.
+  - id: robot_state
+    program: robot_state_publisher
+    inputs:
+      joint_states: {topic: /joint_states}
+    outputs:
+      tf: {topic: /tf}
+      tf_static: {topic: /tf_static}
+      robot_description: {topic: /robot_description}
+  - id: markers
+    program: grasp_markers
+    inputs:
+      detection: {topic: /marker}
+      trajectory: {topic: /trajectory}
+    outputs:
+      annotations: {topic: /camera/annotations}
+      hand_path: {topic: /trajectory/hand_path}

@@ -30,6 +30,7 @@ nodes:
       image: {topic: /sim/image}
       joint_states: {topic: /joint_states}
       grasp_result: {topic: /grasp_result}
+      scene_markers: {topic: /sim/markers}
   - id: camera
     program: camera
     params: {source: sim}
@@ -37,6 +38,7 @@ nodes:
       input: {topic: /sim/image, queue: keep_latest}
     outputs:
       image: {topic: /camera/image}
+      camera_info: {topic: /camera/camera_info}
   - id: detector
     program: marker_detector
     inputs:
@@ -92,3 +94,20 @@ nodes:
     outputs:
       scene: {topic: /sim/scene}
       grasp_request: {topic: /grasp_request}
+  # What viewers draw (Foxglove with --view, `graspflow mcap render`); nothing robot-side reads it.
+  - id: robot_state
+    program: robot_state_publisher
+    inputs:
+      joint_states: {topic: /joint_states}
+    outputs:
+      tf: {topic: /tf}
+      tf_static: {topic: /tf_static}
+      robot_description: {topic: /robot_description}
+  - id: markers
+    program: grasp_markers
+    inputs:
+      detection: {topic: /marker}
+      trajectory: {topic: /trajectory}
+    outputs:
+      annotations: {topic: /camera/annotations}
+      hand_path: {topic: /trajectory/hand_path}

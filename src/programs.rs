@@ -32,6 +32,8 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),
     program!(graspflow_trials::node::PROGRAM, graspflow_trials::node::run),
     program!(graspflow_recorder::PROGRAM, graspflow_recorder::run),
+    program!(graspflow_visualizer::state_node::PROGRAM, graspflow_visualizer::state_node::run),
+    program!(graspflow_visualizer::markers_node::PROGRAM, graspflow_visualizer::markers_node::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

@@ -2,8 +2,8 @@
 
 use crate::convert::{to_rgb8, Layout, RawFrame};
 use crate::folder::{FileError, FolderSource};
-use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_robot::camera::Calibration;
+use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::{CameraInfo, Image};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
@@ -26,7 +26,11 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("height", ParamKind::Count, "published height (240)"),
         ParamInfo::new("loop", ParamKind::Bool, "repeat a folder or video (false)"),
         ParamInfo::new("frame_id", ParamKind::String, "frame of the images (CameraBottom_optical_frame)"),
-        ParamInfo::new("calibration", ParamKind::String, "intrinsics on camera_info: pepper_bottom (pepper_bottom)"),
+        ParamInfo::new(
+            "calibration",
+            ParamKind::String,
+            "intrinsics on camera_info: pepper_bottom (pepper_bottom)",
+        ),
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "input", msg_type: Some(Image::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[

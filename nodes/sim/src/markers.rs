@@ -18,7 +18,8 @@ pub fn scene_markers(cube: Option<Placement>, table: Placement, stamp: Time) -> 
         y: (TABLE_Y_M.0 + TABLE_Y_M.1) / 2.0,
         z: table.table_top_z_m() - TABLE_THICKNESS_M / 2.0,
     };
-    let table_size = Vector3 { x: TABLE_X_M.1 - TABLE_X_M.0, y: TABLE_Y_M.1 - TABLE_Y_M.0, z: TABLE_THICKNESS_M };
+    let table_size =
+        Vector3 { x: TABLE_X_M.1 - TABLE_X_M.0, y: TABLE_Y_M.1 - TABLE_Y_M.0, z: TABLE_THICKNESS_M };
     let table = box_marker(("table", 0), table_centre, table_size, ColorRGBA::new(0.1, 0.1, 0.1, 1.0), stamp);
     let Some(cube) = cube else {
         return [table, deleted(("cube", 0), stamp), deleted(("cube", 1), stamp)];
@@ -51,5 +52,11 @@ fn box_marker((ns, id): (&str, i32), centre: Point, size: Vector3, color: ColorR
 }
 
 fn deleted((ns, id): (&str, i32), stamp: Time) -> Marker {
-    Marker { header: Header::new(stamp, "torso"), ns: ns.into(), id, action: MARKER_DELETE, ..Default::default() }
+    Marker {
+        header: Header::new(stamp, "torso"),
+        ns: ns.into(),
+        id,
+        action: MARKER_DELETE,
+        ..Default::default()
+    }
 }
