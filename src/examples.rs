@@ -1,11 +1,14 @@
 //! One filled-in message of every type, encoded: what `graspflow doctor` sends through a node.
 
+use graspflow_robot::camera::Calibration;
 use graspflow_schemas::builtin_interfaces::{Duration, Time};
-use graspflow_schemas::geometry_msgs::Point;
+use graspflow_schemas::geometry_msgs::{Point, Transform, TransformStamped, Vector3};
 use graspflow_schemas::graspflow_msgs::*;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
-use graspflow_schemas::std_msgs::{Bool, Header};
+use graspflow_schemas::std_msgs::{Bool, ColorRGBA, Header, StringMsg};
+use graspflow_schemas::tf2_msgs::TFMessage;
 use graspflow_schemas::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use graspflow_schemas::visualization_msgs::{Marker, MARKER_LINE_STRIP};
 use graspflow_schemas::{EncodeError, Message};
 
 fn header() -> Header {
@@ -116,5 +119,40 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             max_tracking_error_rad: 0.0,
         })?,
         one(Bool { data: true })?,
+        one(StringMsg { data: "<robot name=\"pepper\"><link name=\"torso\"/></robot>".into() })?,
+        one(transforms())?,
+        one(Calibration::PEPPER_BOTTOM.camera_info(header()))?,
+        one(hand_path())?,
+        one(graspflow_visualizer::annotate(&MarkerDetection {
+            header: header(),
+            found: true,
+            cx: 160.5,
+            cy: 118.25,
+            area_px: 412,
+            confidence: 0.97,
+            image_width: 320,
+            image_height: 240,
+        }))?,
     ])
+}
+
+fn transforms() -> TFMessage {
+    let joint = |child: &str, z: f64| TransformStamped {
+        header: Header::new(Time::now(), "torso"),
+        child_frame_id: child.into(),
+        transform: Transform { translation: Vector3 { x: 0.0, y: 0.0, z }, ..Default::default() },
+    };
+    TFMessage { transforms: vec![joint("Neck", 0.1699), joint("LShoulder", 0.0868)] }
+}
+
+fn hand_path() -> Marker {
+    Marker {
+        header: Header::new(Time::now(), "torso"),
+        ns: "hand_path".into(),
+        marker_type: MARKER_LINE_STRIP,
+        scale: Vector3 { x: 0.004, y: 0.004, z: 0.004 },
+        color: ColorRGBA::new(0.2, 0.6, 1.0, 1.0),
+        points: (0..21).map(|i| Point { x: 0.1 + 0.01 * f64::from(i), y: 0.15, z: 0.05 }).collect(),
+        ..Default::default()
+    }
 }

@@ -131,6 +131,10 @@ pub struct RunArgs {
     /// With --record: only these topics.
     #[arg(long, value_delimiter = ',', requires = "record")]
     record_topics: Vec<String>,
+    /// Serve the graph live to Foxglove (a `foxglove_bridge` node is added, subscribed to every
+    /// topic) on ADDR, by default Foxglove's usual 127.0.0.1:8765.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = graspflow_foxglove::node::DEFAULT_ADDRESS)]
+    view: Option<String>,
 }
 
 impl RunArgs {
@@ -142,6 +146,9 @@ impl RunArgs {
         }
         if let Some(file) = &self.record {
             graph = crate::record_cmds::with_recorder(graph, file, &self.record_topics)?;
+        }
+        if let Some(address) = &self.view {
+            graph = with_viewer(graph, address)?;
         }
         let summary = graspflow_launch::run(&graph, &self.options(&graph)?)?;
         print_summary(&graph, &summary);
@@ -169,6 +176,14 @@ impl RunArgs {
             registry: graspflow_launch::registry_dir(),
         })
     }
+}
+
+/// `graph` with a `foxglove_bridge` on `address` subscribed to every topic.
+pub fn with_viewer(graph: Graph, address: &str) -> Result<Graph> {
+    graspflow_foxglove::parse_address(address).map_err(|err| anyhow::anyhow!("--view: {err}"))?;
+    let topics: Vec<String> = graph.topics.keys().cloned().collect();
+    let params = serde_json::json!({"address": address});
+    Ok(crate::record_cmds::with_tap_node(graph, "foxglove_bridge", params, &topics))
 }
 
 fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {

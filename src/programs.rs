@@ -34,6 +34,7 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_recorder::PROGRAM, graspflow_recorder::run),
     program!(graspflow_visualizer::state_node::PROGRAM, graspflow_visualizer::state_node::run),
     program!(graspflow_visualizer::markers_node::PROGRAM, graspflow_visualizer::markers_node::run),
+    program!(graspflow_foxglove::node::PROGRAM, graspflow_foxglove::node::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

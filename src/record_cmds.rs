@@ -148,11 +148,19 @@ fn topic_config(graph: &Graph, topic: &str) -> Option<TopicConfig> {
 }
 
 /// `graph` with a `recorder` node that records `topics` (all when empty) to `file`.
-pub fn with_recorder(mut graph: Graph, file: &Path, topics: &[String]) -> Result<Graph> {
+pub fn with_recorder(graph: Graph, file: &Path, topics: &[String]) -> Result<Graph> {
     let file = std::path::absolute(file).with_context(|| format!("--record {}", file.display()))?;
     let chosen = chosen_topics(&graph, topics)?;
+    let params = serde_json::json!({"output": file, "metadata": metadata(&graph)});
+    Ok(with_tap_node(graph, "recorder", params, &chosen))
+}
+
+/// `graph` with a node of the built-in `program` (its id the program's name, numbered if
+/// taken) subscribed to `topics` with its own queues, added first so that it is subscribed
+/// before the sources start. Recording and viewing are such nodes.
+pub fn with_tap_node(mut graph: Graph, program: &str, params: serde_json::Value, topics: &[String]) -> Graph {
     let mut inputs = BTreeMap::new();
-    for name in &chosen {
+    for name in topics {
         let topic = &graph.topics[name];
         let mut port = PortSpec::new(name.clone(), topic.msg_type.clone(), topic.backend);
         port.queue = queue_for(topic.backend, &graph);
@@ -162,13 +170,12 @@ pub fn with_recorder(mut graph: Graph, file: &Path, topics: &[String]) -> Result
         inputs.insert(port_name(name), port);
     }
     let id = (1..)
-        .map(|n| if n == 1 { "recorder".to_string() } else { format!("recorder_{n}") })
+        .map(|n| if n == 1 { program.to_string() } else { format!("{program}_{n}") })
         .find(|id| graph.nodes.iter().all(|node| &node.id != id))
         .unwrap_or_default();
-    let params = serde_json::json!({"output": file, "metadata": metadata(&graph)});
     let node = GraphNode {
         id: id.clone(),
-        executable: Executable::Builtin("recorder".into()),
+        executable: Executable::Builtin(program.into()),
         params: params.as_object().cloned().unwrap_or_default(),
         inputs,
         outputs: BTreeMap::new(),
@@ -176,14 +183,13 @@ pub fn with_recorder(mut graph: Graph, file: &Path, topics: &[String]) -> Result
         host: None,
         on_exit: OnExit::Continue,
     };
-    for name in &chosen {
+    for name in topics {
         if let Some(topic) = graph.topics.get_mut(name) {
             topic.subscribers.push(id.clone());
         }
     }
-    // First, so that it is subscribed before the sources start.
     graph.nodes.insert(0, node);
-    Ok(graph)
+    graph
 }
 
 fn chosen_topics(graph: &Graph, topics: &[String]) -> Result<Vec<String>> {

@@ -1,6 +1,7 @@
 //! The robot side knows only what a real robot could: on every shipped pipeline, the simulated
 //! world's ground truth (`SimScene`) reaches the simulator and the trials harness alone, the grasp
-//! command says nothing about where, and the arm acts only on the gaze's ready views. Gaze
+//! command says nothing about where, the simulator's scene markers reach viewers only, and the
+//! arm acts only on the gaze's ready views. Gaze
 //! parameters outside Pepper's head limits are refused when the file is validated.
 
 use graspflow_launch::load;
@@ -22,6 +23,9 @@ fn catalog() -> Vec<ProgramInfo> {
         graspflow_executor::naoqi_node::PROGRAM,
         graspflow_trials::node::PROGRAM,
         graspflow_recorder::PROGRAM,
+        graspflow_visualizer::state_node::PROGRAM,
+        graspflow_visualizer::markers_node::PROGRAM,
+        graspflow_foxglove::node::PROGRAM,
         graspflow_echo::PROGRAM,
         graspflow_testkit::COUNTER,
         graspflow_testkit::SINK,
@@ -56,6 +60,29 @@ fn only_the_simulator_and_the_trials_harness_see_the_scene() {
                         node.id
                     );
                 }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_simulators_scene_markers_reach_viewers_only() {
+    for file in shipped() {
+        let graph = load(&file, &[], &catalog()).unwrap_or_else(|err| panic!("{err}"));
+        let sim_markers = graph
+            .nodes
+            .iter()
+            .filter(|n| format!("{:?}", n.executable).contains("pepper_sim"))
+            .filter_map(|n| n.outputs.get("scene_markers").map(|port| port.topic.clone()));
+        for topic in sim_markers {
+            for subscriber in &graph.topics[&topic].subscribers {
+                let node = graph.nodes.iter().find(|n| &n.id == subscriber).expect("subscriber");
+                let program = format!("{:?}", node.executable);
+                assert!(
+                    program.contains("recorder") || program.contains("foxglove_bridge"),
+                    "{}: node {subscriber} ({program}) reads the sim's true cube on {topic}",
+                    file.display()
+                );
             }
         }
     }

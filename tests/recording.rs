@@ -111,6 +111,36 @@ fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
         .map(|t| t["decoded"].as_u64().unwrap_or(0))
         .sum();
     assert_eq!(decoded as usize, file.messages.len(), "every message decodes elsewhere too: {counts}");
+    the_scene_decodes_with_ros2s_own_definitions(&counts);
+}
+
+/// What a viewer needs, decoded by rosbags with ROS 2 Humble's definitions (not the file's).
+fn the_scene_decodes_with_ros2s_own_definitions(counts: &serde_json::Value) {
+    for topic in [
+        "/tf",
+        "/tf_static",
+        "/robot_description",
+        "/camera/camera_info",
+        "/trajectory/hand_path",
+        "/sim/markers",
+    ] {
+        let entry = &counts["topics"][topic];
+        assert!(entry["decoded"].as_u64().unwrap_or(0) > 0, "{topic} recorded and decoded: {counts}");
+        assert_eq!(entry["by_ros2_definition"], true, "{topic}: {counts}");
+    }
+    let parents = &counts["tf_parents"];
+    for tip in ["l_gripper", "r_gripper", "CameraBottom_optical_frame"] {
+        let mut frame = tip.to_string();
+        for _ in 0..12 {
+            if frame == "torso" {
+                break;
+            }
+            frame =
+                parents[&frame].as_str().unwrap_or_else(|| panic!("{frame} has no parent: {parents}")).into();
+        }
+        assert_eq!(frame, "torso", "{tip} chains to the torso");
+    }
+    assert_eq!(counts["robot_description_root"], "robot");
 }
 
 const COUNTER_PIPELINE: &str = "name: record-kill
@@ -211,6 +241,9 @@ fn replay_without_keep_or_replace_proposes_the_nodes_the_recording_feeds() {
     let output = graspflow(&["replay", path(&recording), "--pipeline", path(&pipeline)], "graspflow replay");
     assert!(!output.status.success(), "without --keep or --replace the replay does not start");
     let said = String::from_utf8_lossy(&output.stderr);
-    assert!(said.contains("--keep detector,selector,generator --lockstep --check"), "{said}");
-    assert!(said.contains("on their own clock too") && said.contains("executor, trials"), "{said}");
+    assert!(said.contains("--keep detector,selector,generator,markers --lockstep --check"), "{said}");
+    assert!(
+        said.contains("on their own clock too") && said.contains("executor, trials, robot_state"),
+        "{said}"
+    );
 }
