@@ -12,6 +12,7 @@ mod pipeline_cmds;
 mod programs;
 mod ps;
 mod record_cmds;
+mod render;
 mod replay_cmd;
 mod running;
 mod sim_cmds;

@@ -56,6 +56,9 @@ pub enum McapCommand {
     },
     /// Write what can be read of a damaged recording to a new, complete file.
     Recover { input: PathBuf, output: PathBuf },
+    /// Draw one moment as a picture: the camera frame with the detection, and the arm, the
+    /// planned hand path and the scene from the side and from above.
+    Render(crate::render::RenderArgs),
 }
 
 impl McapCommand {
@@ -63,6 +66,7 @@ impl McapCommand {
         match self {
             Self::Info { file, json } => info(&file, json),
             Self::Recover { input, output } => recover(&input, &output),
+            Self::Render(args) => args.run(),
         }
     }
 }

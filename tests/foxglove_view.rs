@@ -155,3 +155,45 @@ fn check_scene(summary: &serde_json::Value) {
         "the mark moves in the image as the head servos, and the annotation with it: {xs:?}"
     );
 }
+
+/// Every topic the layout shows, whatever panel names it.
+fn layout_topics(value: &serde_json::Value, found: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Object(fields) => {
+            for (key, field) in fields {
+                if key.starts_with('/') {
+                    found.push(key.clone());
+                }
+                layout_topics(field, found);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter().for_each(|item| layout_topics(item, found)),
+        serde_json::Value::String(text) if text.starts_with('/') => {
+            found.push(text.split('.').next().unwrap_or_default().to_string());
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn the_shipped_layout_shows_topics_the_grasp_graph_publishes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("foxglove/grasp.json")).expect("read layout"),
+    )
+    .expect("the layout is JSON");
+    let mut topics = Vec::new();
+    layout_topics(&layout["configById"], &mut topics);
+    assert!(topics.len() >= 10, "{topics:?}");
+    let pipeline = std::fs::read_to_string(root.join("pipelines/grasp_sim.yaml")).expect("read pipeline");
+    for topic in topics {
+        assert!(
+            pipeline.contains(&format!("{{topic: {topic}}}")),
+            "the layout shows {topic}, which grasp_sim.yaml does not publish"
+        );
+    }
+    let panels = layout["configById"].as_object().expect("panels");
+    for kind in ["Image!", "3D!", "Plot!", "StateTransitions!"] {
+        assert!(panels.keys().any(|id| id.starts_with(kind)), "a {kind} panel");
+    }
+}

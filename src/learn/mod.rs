@@ -12,7 +12,7 @@
 mod collect;
 mod demos;
 mod eval;
-mod plots;
+pub mod plots;
 mod report;
 mod train;
 

@@ -6,7 +6,8 @@ use graspflow_schemas::geometry_msgs::{Quaternion, Transform, TransformStamped, 
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::tf2_msgs::TFMessage;
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use std::collections::BTreeMap;
 
 /// Every joint of a description, split into moving and fixed ones.
 #[derive(Clone, Debug)]
@@ -57,4 +58,33 @@ pub fn transform(pose: &Isometry3<f64>) -> Transform {
         translation: Vector3 { x: t.x, y: t.y, z: t.z },
         rotation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w },
     }
+}
+
+/// Every frame's pose in `root`, from transforms as `/tf` and `/tf_static` carry them (later
+/// transforms of a frame replace earlier ones); frames not connected to `root` are left out.
+pub fn poses_in(root: &str, transforms: &[TransformStamped]) -> BTreeMap<String, Isometry3<f64>> {
+    let parents: BTreeMap<&str, &TransformStamped> =
+        transforms.iter().map(|t| (t.child_frame_id.as_str(), t)).collect();
+    let mut poses = BTreeMap::from([(root.to_string(), Isometry3::identity())]);
+    for frame in parents.keys() {
+        let mut chain = Vec::new();
+        let mut link = *frame;
+        while let Some(t) = parents.get(link).filter(|_| link != root && chain.len() <= parents.len()) {
+            chain.push(*t);
+            link = t.header.frame_id.as_str();
+        }
+        if link == root {
+            let pose =
+                chain.iter().rev().fold(Isometry3::identity(), |pose, t| pose * isometry(&t.transform));
+            poses.insert(frame.to_string(), pose);
+        }
+    }
+    poses
+}
+
+/// A ROS 2 transform as a nalgebra isometry.
+pub fn isometry(transform: &Transform) -> Isometry3<f64> {
+    let (v, q) = (transform.translation, transform.rotation);
+    let rotation = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
+    Isometry3::from_parts(Translation3::new(v.x, v.y, v.z), rotation)
 }

@@ -59,6 +59,9 @@ fn the_transforms_chain_from_the_torso_to_each_hand_as_forward_kinematics_says()
     let by_tf = lookup(&all, "torso", "r_wrist");
     let by_fk = pepper.torso_from_wrist(Arm::Right, &angles);
     assert!((by_tf.translation.vector - by_fk.translation.vector).norm() < 1e-9);
+    let poses = graspflow_visualizer::tf_tree::poses_in("torso", &all);
+    assert_eq!(poses.len(), 21, "every link reached from the torso");
+    assert!((poses["r_wrist"].translation.vector - by_fk.translation.vector).norm() < 1e-9);
     let camera = lookup(&all, "torso", "CameraBottom_optical_frame");
     assert!(
         (camera.translation.vector - pepper.torso_from_camera(0.25, 0.0).translation.vector).norm() < 1e-9
