@@ -78,7 +78,7 @@ impl Moment {
         match schema {
             _ if schema == Image::TYPE_NAME && topic == CAMERA_TOPIC => self.image = Image::decode(data).ok(),
             _ if schema == ImageAnnotations::TYPE_NAME => {
-                if let Some(annotation) = ImageAnnotations::decode(data).ok() {
+                if let Ok(annotation) = ImageAnnotations::decode(data) {
                     annotations.insert(stamp_of(&annotation), annotation);
                 }
             }
