@@ -18,4 +18,4 @@
 pub mod bridge;
 pub mod node;
 
-pub use bridge::{parse_address, AddressError, Bridge, BridgeError};
+pub use bridge::{parse_address, AddressError, Bridge, BridgeConfig, BridgeError};
