@@ -48,12 +48,30 @@ client.on("advertise", (advertised) => {
 
 const key = (stamp) => `${stamp.sec}.${stamp.nanosec}`;
 
+// From a frame's header stamp (after the 4-byte CDR encapsulation) to its arrival here, in ms;
+// both clocks are this host's wall clock.
+const frameLatenciesMs = [];
+function frameLatency(data) {
+  const view = new DataView(data.buffer, data.byteOffset, data.byteLength);
+  const stampMs = view.getInt32(4, true) * 1e3 + view.getUint32(8, true) / 1e6;
+  frameLatenciesMs.push(performance.timeOrigin + performance.now() - stampMs);
+}
+
+function percentile(values, q) {
+  if (values.length === 0) return null;
+  const sorted = [...values].sort((a, b) => a - b);
+  return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
+}
+
 client.on("message", ({ subscriptionId, data }) => {
   const channel = channels.get(bySubscription.get(subscriptionId));
   if (!channel) return;
   summary.counts[channel.topic] = (summary.counts[channel.topic] ?? 0) + 1;
   summary.bytes += data.byteLength;
-  if (mode === "drain") return;
+  if (mode === "drain") {
+    if (channel.topic === "/camera/image") frameLatency(data);
+    return;
+  }
   let message;
   try {
     message = readers.get(channel.id).readMessage(data);
@@ -80,6 +98,7 @@ function finish() {
     const annotation = annotations.get(stamp);
     if (annotation) summary.pairs.push({ stamp, detection, annotation });
   }
+  summary.frame_latency_ms = { samples: frameLatenciesMs.length, p50: percentile(frameLatenciesMs, 0.5), p99: percentile(frameLatenciesMs, 0.99) };
   console.log(JSON.stringify(summary));
   client.close();
   process.exit(0);

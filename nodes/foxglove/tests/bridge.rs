@@ -47,7 +47,10 @@ fn advertised(socket: &mut WebSocket<TcpStream>) -> BTreeMap<String, (u64, Strin
                 .iter()
                 .map(|c| {
                     let id = c["id"].as_u64().expect("id");
-                    let encodings = (c["encoding"].as_str().unwrap_or("").to_string(), c["schemaEncoding"].as_str().unwrap_or("").to_string());
+                    let encodings = (
+                        c["encoding"].as_str().unwrap_or("").to_string(),
+                        c["schemaEncoding"].as_str().unwrap_or("").to_string(),
+                    );
                     (c["topic"].as_str().expect("topic").to_string(), (id, encodings.0, encodings.1))
                 })
                 .collect();
