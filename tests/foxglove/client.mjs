@@ -93,7 +93,10 @@ client.on("message", ({ subscriptionId, data }) => {
   }
 });
 
+let finished = false;
 function finish() {
+  if (finished) return;
+  finished = true;
   for (const [stamp, detection] of detections) {
     const annotation = annotations.get(stamp);
     if (annotation) summary.pairs.push({ stamp, detection, annotation });
@@ -107,6 +110,8 @@ function finish() {
 if (mode === "check") {
   setTimeout(finish, Number(secondsArg) * 1000);
 } else {
+  // Until told to stop, or until the server goes away at the end of the run.
   process.on("SIGTERM", finish);
   process.on("SIGINT", finish);
+  client.on("close", finish);
 }
