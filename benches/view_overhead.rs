@@ -4,7 +4,10 @@
 //!
 //!     cargo bench --bench view_overhead -- --trials 10
 
+mod common;
+
 use anyhow::{bail, Context as _, Result};
+use common::arg;
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -13,15 +16,6 @@ use std::time::{Duration, Instant};
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// Linux's USER_HZ, the unit of /proc's CPU times, on every mainstream build.
 const CLOCK_TICKS_PER_SEC: f64 = 100.0;
-
-fn arg(name: &str, default: usize) -> usize {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 /// One configuration's figures.
 struct Row {
@@ -153,7 +147,7 @@ fn print(rows: &[Row]) {
 }
 
 fn main() -> Result<()> {
-    let trials = arg("--trials", 10);
+    let trials: usize = arg("--trials", 10);
     let configs = [
         ("no viewer", None),
         ("bridge, no client", Some(0)),

@@ -7,7 +7,7 @@
 mod common;
 
 use std::net::{TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -30,20 +30,6 @@ fn ensure_client() {
 
 fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a free port")
-}
-
-fn isolated_pipeline(dir: &Path, prefix: &str) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
-        .expect("read pipelines/grasp_sim.yaml");
-    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
-    let isolated = text.replace("  prefix: grasp-sim\n", &format!("  prefix: {prefix}\n")).replace(
-        "    multicast_scouting: false\n",
-        &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
-    );
-    assert_ne!(isolated, text, "the pipeline's bus section changed: update this test");
-    let path = dir.join("pipeline.yaml");
-    std::fs::write(&path, isolated).expect("write pipeline");
-    path
 }
 
 fn wait_for_server(port: u16, run: &mut Child) {
@@ -76,7 +62,7 @@ fn a_foxglove_client_sees_the_camera_the_transforms_and_the_detection_live() {
     let prefix = format!("gf-test-view-{}", std::process::id());
     let dir = std::env::temp_dir().join(&prefix);
     std::fs::create_dir_all(&dir).expect("scratch dir");
-    let pipeline = isolated_pipeline(&dir, &prefix);
+    let pipeline = common::isolated_grasp_sim(&dir, &prefix);
     let port = free_port();
     let address = format!("127.0.0.1:{port}");
     let runs = dir.join("runs");

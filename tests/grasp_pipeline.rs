@@ -3,6 +3,8 @@
 //! marked positions with the committed default model, the head finding each cube itself, ends by
 //! itself, and reports, with the per-trial file and the success map beside the logs.
 
+mod common;
+
 use std::io::Read;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -10,21 +12,6 @@ use std::time::{Duration, Instant};
 const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
 const DEADLINE: Duration = Duration::from_secs(240);
 const TRIALS: u64 = 4;
-
-/// The committed file on a bus of its own: a unique prefix and a unix-socket rendezvous.
-fn isolated_copy(dir: &std::path::Path, prefix: &str) -> std::path::PathBuf {
-    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
-        .expect("read pipelines/grasp_sim.yaml");
-    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
-    let text = committed.replace("  prefix: grasp-sim\n", &format!("  prefix: {prefix}\n")).replace(
-        "    multicast_scouting: false\n",
-        &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
-    );
-    assert_ne!(text, committed, "the pipeline's bus section changed: update this test");
-    let path = dir.join("grasp_sim.yaml");
-    std::fs::write(&path, text).expect("write pipeline");
-    path
-}
 
 /// Runs the pipeline to its end (or kills it at the deadline) and returns its standard output.
 fn run_to_end(pipeline: &std::path::Path, runs: &std::path::Path) -> String {
@@ -65,7 +52,7 @@ fn the_sim_grasp_pipeline_grasps_and_reports() {
     let dir = std::env::temp_dir().join(&prefix);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     let runs = dir.join("runs");
-    let stdout = run_to_end(&isolated_copy(&dir, &prefix), &runs);
+    let stdout = run_to_end(&common::isolated_grasp_sim(&dir, &prefix), &runs);
     let last = stdout.lines().last().unwrap_or_default();
     let report: serde_json::Value = serde_json::from_str(last).expect("the last line is the JSON report");
     for key in ["trials", "successes", "success_rate", "mean_error_mm", "max_error_mm", "arm_choice_accuracy"]

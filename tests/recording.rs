@@ -20,20 +20,6 @@ fn scratch(name: &str) -> (String, PathBuf) {
     (prefix, dir)
 }
 
-/// `text` with its own prefix and a unix-socket rendezvous, so tests do not share a bus.
-fn isolate(text: &str, dir: &Path, prefix: &str, bus_prefix: &str) -> PathBuf {
-    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
-    let isolated =
-        text.replace(&format!("  prefix: {bus_prefix}\n"), &format!("  prefix: {prefix}\n")).replace(
-            "    multicast_scouting: false\n",
-            &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
-        );
-    assert_ne!(isolated, text, "the pipeline's bus section changed: update this test");
-    let path = dir.join("pipeline.yaml");
-    std::fs::write(&path, isolated).expect("write pipeline");
-    path
-}
-
 fn graspflow(args: &[&str], what: &str) -> Output {
     let child = Command::new(GRASPFLOW).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn();
     common::finish(child.expect("spawn graspflow"), what, DEADLINE)
@@ -73,7 +59,7 @@ fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
     let (prefix, dir) = scratch("record-replay");
     let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
         .expect("read pipelines/grasp_sim.yaml");
-    let pipeline = isolate(&committed, &dir, &prefix, "grasp-sim");
+    let pipeline = common::isolate(&committed, &dir, &prefix, "grasp-sim");
     let (runs, recording) = (dir.join("runs"), dir.join("run.mcap"));
     let args = ["run", path(&pipeline), "--set", "trials.count=1", "--set", "trials.placement=grid"];
     let run = graspflow(
@@ -163,7 +149,7 @@ nodes:
 #[test]
 fn a_recorder_killed_mid_run_leaves_a_readable_file_that_recover_completes() {
     let (prefix, dir) = scratch("record-kill");
-    let pipeline = isolate(COUNTER_PIPELINE, &dir, &prefix, "record-kill");
+    let pipeline = common::isolate(COUNTER_PIPELINE, &dir, &prefix, "record-kill");
     let runs = dir.join("runs");
     let mut run = Command::new(GRASPFLOW)
         .args(["run", path(&pipeline), "--for", "60", "--run-dir", path(&runs)])

@@ -1,5 +1,8 @@
 //! Helpers shared by the end-to-end tests (each test file includes this module).
+// Each test binary uses a part of this module.
+#![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
 use std::process::{Child, Output};
 use std::time::{Duration, Instant};
 
@@ -14,4 +17,26 @@ pub fn finish(mut child: Child, what: &str, deadline: Duration) -> Output {
         std::thread::sleep(Duration::from_millis(50));
     }
     child.wait_with_output().expect("output")
+}
+
+/// `text` (a pipeline file) on a bus of its own: `prefix` in place of `bus_prefix` and a unix-socket
+/// rendezvous in `dir`, written to `dir/pipeline.yaml`, so tests do not share a bus.
+pub fn isolate(text: &str, dir: &Path, prefix: &str, bus_prefix: &str) -> PathBuf {
+    let rendezvous = format!("unixsock-stream/{}", dir.join("zenoh.sock").display());
+    let isolated =
+        text.replace(&format!("  prefix: {bus_prefix}\n"), &format!("  prefix: {prefix}\n")).replace(
+            "    multicast_scouting: false\n",
+            &format!("    multicast_scouting: false\n    listen: [\"{rendezvous}\"]\n"),
+        );
+    assert_ne!(isolated, text, "the pipeline's bus section changed: update this test");
+    let path = dir.join("pipeline.yaml");
+    std::fs::write(&path, isolated).expect("write pipeline");
+    path
+}
+
+/// The committed `pipelines/grasp_sim.yaml`, [`isolate`]d.
+pub fn isolated_grasp_sim(dir: &Path, prefix: &str) -> PathBuf {
+    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
+        .expect("read pipelines/grasp_sim.yaml");
+    isolate(&committed, dir, prefix, "grasp-sim")
 }
