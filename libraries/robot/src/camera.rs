@@ -1,8 +1,11 @@
 //! The bottom camera's calibration, as `sensor_msgs/CameraInfo` states it: the pinhole and
-//! plumb-bob distortion that naoqi_driver ships for 320x240 (not a per-robot calibration).
+//! plumb-bob distortion that naoqi_driver ships for 320x240 (not a per-robot calibration), and the
+//! model itself (projection and its inverse), which the simulator's camera renders with. Pixel
+//! coordinates follow OpenCV: the centre of pixel (i, j) is at (i, j), from the top-left corner.
 
 use graspflow_schemas::sensor_msgs::CameraInfo;
 use graspflow_schemas::std_msgs::Header;
+use nalgebra::{Point2, Point3, Vector3};
 
 /// A pinhole camera with plumb-bob distortion; pixels as OpenCV counts them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,6 +18,12 @@ pub struct Calibration {
     pub cy: f64,
     /// Plumb-bob coefficients k1, k2, p1, p2, k3.
     pub distortion: [f64; 5],
+}
+
+impl Default for Calibration {
+    fn default() -> Self {
+        Self::PEPPER_BOTTOM
+    }
 }
 
 impl Calibration {
@@ -41,6 +50,45 @@ impl Calibration {
             cy: self.cy * sy,
             ..*self
         }
+    }
+
+    /// Normalised image coordinates (x/z, y/z) to distorted pixel coordinates.
+    pub fn distort(&self, x: f64, y: f64) -> Point2<f64> {
+        let [k1, k2, p1, p2, k3] = self.distortion;
+        let r2 = x * x + y * y;
+        let radial = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+        let xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+        let yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+        Point2::new(self.fx * xd + self.cx, self.fy * yd + self.cy)
+    }
+
+    /// The inverse of [`Calibration::distort`], by fixed-point iteration (as OpenCV does).
+    pub fn undistort(&self, pixel: Point2<f64>) -> (f64, f64) {
+        let [k1, k2, p1, p2, k3] = self.distortion;
+        let (xd, yd) = ((pixel.x - self.cx) / self.fx, (pixel.y - self.cy) / self.fy);
+        let (mut x, mut y) = (xd, yd);
+        for _ in 0..10 {
+            let r2 = x * x + y * y;
+            let radial = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+            let dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+            let dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+            x = (xd - dx) / radial;
+            y = (yd - dy) / radial;
+        }
+        (x, y)
+    }
+
+    /// Where a point in the optical frame (z forward) lands in the image; `None` behind the camera.
+    pub fn project(&self, camera_from_point: &Point3<f64>) -> Option<Point2<f64>> {
+        (camera_from_point.z > 1e-6).then(|| {
+            self.distort(camera_from_point.x / camera_from_point.z, camera_from_point.y / camera_from_point.z)
+        })
+    }
+
+    /// The direction (optical frame, not normalised) that a pixel position sees.
+    pub fn ray(&self, pixel: Point2<f64>) -> Vector3<f64> {
+        let (x, y) = self.undistort(pixel);
+        Vector3::new(x, y, 1.0)
     }
 
     /// The calibration as a ROS 2 message with `header` (the image's header).
