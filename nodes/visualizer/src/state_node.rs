@@ -51,7 +51,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     };
     let tf_period = Duration::from_secs_f64(1.0 / ctx.param_or("max_rate_hz", 30.0)?);
     let latch_period = Duration::from_secs_f64(ctx.param_or("latch_secs", 1.0)?);
-    let (mut last_tf, mut next_latch) = (Instant::now() - tf_period, Instant::now());
+    let (mut last_tf, mut next_latch): (Option<Instant>, Instant) = (None, Instant::now());
     let description = StringMsg { data: urdf_text };
     while !ctx.should_stop() {
         if Instant::now() >= next_latch {
@@ -60,8 +60,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             publish(&outputs.tf_static, &tree.fixed(Time::now()))?;
         }
         let Some(state) = receive(&mut joint_states, Duration::from_millis(20)) else { continue };
-        if last_tf.elapsed() >= tf_period {
-            last_tf = Instant::now();
+        if last_tf.is_none_or(|at| at.elapsed() >= tf_period) {
+            last_tf = Some(Instant::now());
             publish(&outputs.tf, &tree.moving(&state))?;
         }
     }
