@@ -204,3 +204,15 @@ fn sequence_to_sequence_trains_and_its_fused_pass_matches_candle_under_teacher_f
         }
     }
 }
+
+#[test]
+fn the_vectorisable_exp_is_within_two_ulp_of_libm_where_the_network_lives() {
+    let mut worst = 0.0f32;
+    for i in -40_000..=40_000 {
+        let x = i as f32 * 0.0005;
+        let (fast, exact) = (graspflow_learn::fused::exp(x), x.exp());
+        worst = worst.max(((fast - exact) / exact).abs());
+    }
+    assert!(worst < 2.5e-7, "worst relative error {worst:e} on [-20, 20]");
+    assert!(graspflow_learn::fused::exp(-1000.0) > 0.0 && graspflow_learn::fused::exp(1000.0).is_finite());
+}
