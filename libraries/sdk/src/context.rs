@@ -129,6 +129,16 @@ impl Context {
         Ok(self.bus.publisher::<T>(&port.topic_config())?)
     }
 
+    /// The input `name` if the pipeline wired it (nodes with optional inputs).
+    pub fn optional_input<T: Message>(&self, name: &str) -> Result<Option<Subscriber<T>>, NodeError> {
+        self.has_input(name).then(|| self.input(name)).transpose()
+    }
+
+    /// The output `name` if the pipeline wired it (nodes with optional outputs).
+    pub fn optional_output<T: Message>(&self, name: &str) -> Result<Option<Publisher<T>>, NodeError> {
+        self.has_output(name).then(|| self.output(name)).transpose()
+    }
+
     /// An input of whatever type the spec declares, for nodes that handle any type.
     pub fn raw_input(&self, name: &str) -> Result<RawSubscriber, NodeError> {
         let port = self.port(&self.spec.inputs, "input", name, None)?;

@@ -47,6 +47,17 @@ pub fn spec_path(args: &[String]) -> Result<PathBuf, NodeError> {
     Err(NodeError::Usage("a node program needs --spec <node-spec.json>".into()))
 }
 
+/// Publishes `message` on an optional output; nothing when the pipeline left it unwired.
+pub fn publish_if_wired<T: graspflow_schemas::Message>(
+    output: &Option<graspflow_transport::Publisher<T>>,
+    message: &T,
+) -> Result<(), NodeError> {
+    match output {
+        Some(publisher) => Ok(publisher.publish(message)?),
+        None => Ok(()),
+    }
+}
+
 /// The next message of `input`, waiting up to `timeout`; one that cannot be decoded is logged
 /// and skipped (the subscriber counts it), so a bad sample never stops a node.
 pub fn receive<T: graspflow_schemas::Message>(

@@ -113,10 +113,7 @@ fn camera_info_output(
             })
         }
     };
-    if !ctx.has_output("camera_info") {
-        return Ok(None);
-    }
-    Ok(Some((calibration, ctx.output("camera_info")?)))
+    Ok(ctx.optional_output("camera_info")?.map(|output| (calibration, output)))
 }
 
 fn open_source(ctx: &Context) -> Result<Source, String> {

@@ -136,8 +136,8 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
     Ok(Wiring {
         trajectory: ctx.input("trajectory")?,
         joint_states: ctx.input("joint_states")?,
-        estop: ctx.has_input("estop").then(|| ctx.input("estop")).transpose()?,
-        grasp_request: ctx.has_input("grasp_request").then(|| ctx.input("grasp_request")).transpose()?,
+        estop: ctx.optional_input("estop")?,
+        grasp_request: ctx.optional_input("grasp_request")?,
         joint_commands: ctx.output("joint_commands")?,
         status: ctx.output("status")?,
         naoqi: backend_from_params(ctx)?,

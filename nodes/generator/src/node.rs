@@ -41,7 +41,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let mut choices = ctx.input::<ArmChoice>("choice")?;
     let mut joint_states = ctx.input::<JointState>("joint_states")?;
     let trajectories = ctx.output::<JointTrajectory>("trajectory")?;
-    let timing = ctx.has_output("timing").then(|| ctx.output::<TrajectoryTiming>("timing")).transpose()?;
+    let timing = ctx.optional_output::<TrajectoryTiming>("timing")?;
     let mut generator = Generator::load(&model, duration_secs).map_err(|err| NodeError::Failed {
         node: ctx.id().to_string(),
         message: format!("parameter model: {err}"),

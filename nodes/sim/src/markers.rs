@@ -2,7 +2,7 @@
 //! `visualization_msgs/Marker`s in the torso frame. Simulation only, like `/sim/scene`: a viewer
 //! may show where the cube truly is; no robot-side node subscribes to it.
 
-use crate::scene::{Placement, CUBE_SIDE_M, MARK_SIDE_M, TABLE_X_M, TABLE_Y_M};
+use crate::scene::{Placement, CUBE_SIDE_M, MARK_SIDE_M, TABLE_TOP_Z_M, TABLE_X_M, TABLE_Y_M};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::{Point, Pose, Vector3};
 use graspflow_schemas::std_msgs::{ColorRGBA, Header};
@@ -11,12 +11,14 @@ use graspflow_schemas::visualization_msgs::{Marker, MARKER_ADD, MARKER_CUBE, MAR
 const TABLE_THICKNESS_M: f64 = 0.02;
 const MARK_THICKNESS_M: f64 = 0.001;
 
-/// The table, then the cube and its mark (deleted when no cube is placed).
-pub fn scene_markers(cube: Option<Placement>, table: Placement, stamp: Time) -> [Marker; 3] {
+/// The table (at the cube's table height, else the demonstrations'), then the cube and its mark
+/// (deleted when no cube is placed).
+pub fn scene_markers(cube: Option<Placement>, stamp: Time) -> [Marker; 3] {
+    let table_top_z_m = cube.map_or(TABLE_TOP_Z_M, |cube| cube.table_top_z_m());
     let table_centre = Point {
         x: (TABLE_X_M.0 + TABLE_X_M.1) / 2.0,
         y: (TABLE_Y_M.0 + TABLE_Y_M.1) / 2.0,
-        z: table.table_top_z_m() - TABLE_THICKNESS_M / 2.0,
+        z: table_top_z_m - TABLE_THICKNESS_M / 2.0,
     };
     let table_size =
         Vector3 { x: TABLE_X_M.1 - TABLE_X_M.0, y: TABLE_Y_M.1 - TABLE_Y_M.0, z: TABLE_THICKNESS_M };

@@ -16,7 +16,9 @@ use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::visualization_msgs::Marker;
 use graspflow_schemas::Message;
-use graspflow_sdk::{Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
+use graspflow_sdk::{
+    publish_if_wired, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+};
 use graspflow_transport::{Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -100,7 +102,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         sim.advance_to((now - start).as_secs_f64());
         if now >= next_joints {
             next_joints += joint_period;
-            publish(&ports.joint_states, &sim.world.body_mut().joint_state(Time::now()))?;
+            publish_if_wired(&ports.joint_states, &sim.world.body_mut().joint_state(Time::now()))?;
         }
         if now >= next_frame {
             next_frame += frame_period;
@@ -120,29 +122,22 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
                 failure = %result.failure,
                 "trial"
             );
-            publish(&ports.grasp_result, &result)?;
+            publish_if_wired(&ports.grasp_result, &result)?;
         }
         std::thread::sleep(next_joints.min(next_frame).saturating_duration_since(Instant::now()));
     }
     Ok(())
 }
 
-fn publish<T: Message>(port: &Option<Publisher<T>>, message: &T) -> Result<(), NodeError> {
-    match port {
-        Some(publisher) => Ok(publisher.publish(message)?),
-        None => Ok(()),
-    }
-}
-
 fn open_ports(ctx: &Context) -> Result<Wiring, NodeError> {
     Ok(Wiring {
-        image: ctx.has_output("image").then(|| ctx.output("image")).transpose()?,
-        joint_states: ctx.has_output("joint_states").then(|| ctx.output("joint_states")).transpose()?,
-        grasp_result: ctx.has_output("grasp_result").then(|| ctx.output("grasp_result")).transpose()?,
-        scene_markers: ctx.has_output("scene_markers").then(|| ctx.output("scene_markers")).transpose()?,
-        joint_commands: ctx.has_input("joint_commands").then(|| ctx.input("joint_commands")).transpose()?,
-        head_commands: ctx.has_input("head_commands").then(|| ctx.input("head_commands")).transpose()?,
-        scene: ctx.has_input("scene").then(|| ctx.input("scene")).transpose()?,
+        image: ctx.optional_output("image")?,
+        joint_states: ctx.optional_output("joint_states")?,
+        grasp_result: ctx.optional_output("grasp_result")?,
+        scene_markers: ctx.optional_output("scene_markers")?,
+        joint_commands: ctx.optional_input("joint_commands")?,
+        head_commands: ctx.optional_input("head_commands")?,
+        scene: ctx.optional_input("scene")?,
     })
 }
 
@@ -245,8 +240,7 @@ impl Sim {
 
     fn publish_markers(&self, port: &Option<Publisher<Marker>>) -> Result<(), NodeError> {
         let Some(publisher) = port else { return Ok(()) };
-        let table = self.world.cube().unwrap_or_else(|| Placement::at(0.0, 0.0));
-        for marker in crate::markers::scene_markers(self.world.cube(), table, Time::now()) {
+        for marker in crate::markers::scene_markers(self.world.cube(), Time::now()) {
             publisher.publish(&marker)?;
         }
         Ok(())

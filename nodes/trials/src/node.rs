@@ -332,9 +332,9 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
         scene: ctx.output("scene")?,
         request: ctx.output("grasp_request")?,
         result: ctx.input("grasp_result")?,
-        status: ctx.has_input("status").then(|| ctx.input("status")).transpose()?,
-        timing: ctx.has_input("timing").then(|| ctx.input("timing")).transpose()?,
-        gaze: ctx.has_input("gaze").then(|| ctx.input("gaze")).transpose()?,
+        status: ctx.optional_input("status")?,
+        timing: ctx.optional_input("timing")?,
+        gaze: ctx.optional_input("gaze")?,
     })
 }
 

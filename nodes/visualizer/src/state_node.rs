@@ -9,7 +9,8 @@ use graspflow_schemas::std_msgs::StringMsg;
 use graspflow_schemas::tf2_msgs::TFMessage;
 use graspflow_schemas::Message;
 use graspflow_sdk::{
-    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+    publish_if_wired, receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo,
+    Trigger,
 };
 use graspflow_transport::Publisher;
 use std::path::PathBuf;
@@ -43,11 +44,10 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
     let (tree, urdf_text) = load(ctx)?;
     let mut joint_states = ctx.input::<JointState>("joint_states")?;
-    let optional = |name: &str| ctx.has_output(name);
     let outputs = Outputs {
-        tf: optional("tf").then(|| ctx.output("tf")).transpose()?,
-        tf_static: optional("tf_static").then(|| ctx.output("tf_static")).transpose()?,
-        description: optional("robot_description").then(|| ctx.output("robot_description")).transpose()?,
+        tf: ctx.optional_output("tf")?,
+        tf_static: ctx.optional_output("tf_static")?,
+        description: ctx.optional_output("robot_description")?,
     };
     let tf_period = Duration::from_secs_f64(1.0 / ctx.param_or("max_rate_hz", 30.0)?);
     let latch_period = Duration::from_secs_f64(ctx.param_or("latch_secs", 1.0)?);
@@ -56,23 +56,16 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     while !ctx.should_stop() {
         if Instant::now() >= next_latch {
             next_latch += latch_period;
-            publish(&outputs.description, &description)?;
-            publish(&outputs.tf_static, &tree.fixed(Time::now()))?;
+            publish_if_wired(&outputs.description, &description)?;
+            publish_if_wired(&outputs.tf_static, &tree.fixed(Time::now()))?;
         }
         let Some(state) = receive(&mut joint_states, Duration::from_millis(20)) else { continue };
         if last_tf.is_none_or(|at| at.elapsed() >= tf_period) {
             last_tf = Some(Instant::now());
-            publish(&outputs.tf, &tree.moving(&state))?;
+            publish_if_wired(&outputs.tf, &tree.moving(&state))?;
         }
     }
     Ok(())
-}
-
-fn publish<T: Message>(port: &Option<Publisher<T>>, message: &T) -> Result<(), NodeError> {
-    match port {
-        Some(publisher) => Ok(publisher.publish(message)?),
-        None => Ok(()),
-    }
 }
 
 /// The tree and the URDF text to publish (with the stick figure unless turned off).
