@@ -6,12 +6,14 @@
 
 mod common;
 
+use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::Duration;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 const BUILT: &str = env!("CARGO_BIN_EXE_graspflow");
 const DEADLINE: Duration = Duration::from_secs(300);
+const BUSY_DEADLINE: Duration = Duration::from_secs(10);
 
 struct Installed {
     root: PathBuf,
@@ -46,8 +48,22 @@ impl Installed {
         for (key, value) in extra_env {
             command.env(key, value);
         }
-        let child = command.spawn().expect("run the installed binary");
+        let child = spawn_when_not_busy(&mut command);
         common::finish(child, &format!("graspflow {args:?}"), DEADLINE)
+    }
+}
+
+/// Spawns, retrying while the binary is "text file busy": the other test's copy may still hold a
+/// write descriptor that a concurrently forked child inherited until its own exec closes it.
+fn spawn_when_not_busy(command: &mut Command) -> Child {
+    let started = Instant::now();
+    loop {
+        match command.spawn() {
+            Err(e) if e.kind() == ErrorKind::ExecutableFileBusy && started.elapsed() < BUSY_DEADLINE => {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            result => return result.expect("run the installed binary"),
+        }
     }
 }
 
