@@ -1,60 +1,36 @@
-//! The pure-Rust detector: HSV threshold with red wrapping around hue 0, a 3x3 opening, 8-connected
-//! components, and a soft-weighted centroid over the chosen blob and a two-pixel ring around it,
-//! so that edge pixels the mark only partly covers count by how red they are.
+//! The frame-wide detector that the windowed one replaced, kept as the reference it must equal:
+//! every pass over the whole frame (or the box of all red pixels), labels in a frame-sized image.
 
-use crate::{BlobChoice, DetectError, Detection, DetectorConfig, ImageView, MarkerDetector, RING_PX};
+use graspflow_detector::{hsv, BlobChoice, DetectorConfig, ImageView};
 
-/// Detects the mark with no system libraries.
-#[derive(Clone, Debug)]
-pub struct RustDetector {
-    config: DetectorConfig,
+const RING_PX: usize = 2;
+
+/// What the reference finds: centroid, soft area, blob pixels and whether it is near the border.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Found {
+    pub cx: f64,
+    pub cy: f64,
+    pub area_px: f64,
+    pub blob_px: u32,
+    pub near_border: bool,
+}
+
+#[derive(Default)]
+pub struct DenseDetector {
     mask: Vec<u8>,
     scratch: Vec<u8>,
     labels: Vec<u32>,
     parents: Vec<u32>,
 }
 
-impl RustDetector {
-    pub fn new(config: DetectorConfig) -> Self {
-        Self { config, mask: Vec::new(), scratch: Vec::new(), labels: Vec::new(), parents: Vec::new() }
-    }
-}
-
-impl MarkerDetector for RustDetector {
-    fn detect(&mut self, image: &ImageView<'_>) -> Result<Detection, DetectError> {
-        let Some(roi) = threshold(image, &self.config, &mut self.mask) else {
-            return Ok(Detection::none(image));
-        };
+impl DenseDetector {
+    pub fn detect(&mut self, image: &ImageView<'_>, config: &DetectorConfig) -> Option<Found> {
+        let roi = threshold(image, config, &mut self.mask)?;
         open_3x3(&mut self.mask, &mut self.scratch, image.width, &roi);
         let blobs = label(&self.mask, image.width, &roi, &mut self.labels, &mut self.parents);
-        let Some(blob) = choose(&blobs, &self.config) else { return Ok(Detection::none(image)) };
-        Ok(soft_centroid(image, &self.labels, blob, &self.config))
+        let blob = choose(&blobs, config)?;
+        Some(soft_centroid(image, &self.labels, blob, config))
     }
-
-    fn config(&self) -> &DetectorConfig {
-        &self.config
-    }
-}
-
-/// Hue (OpenCV's 0..180 scale), saturation and value (0..255) of one rgb8 pixel.
-pub fn hsv(r: u8, g: u8, b: u8) -> (f32, u8, u8) {
-    let (r, g, b) = (f32::from(r), f32::from(g), f32::from(b));
-    let max = r.max(g).max(b);
-    let min = r.min(g).min(b);
-    let delta = max - min;
-    let saturation = if max > 0.0 { (255.0 * delta / max).round() as u8 } else { 0 };
-    if delta == 0.0 {
-        return (0.0, saturation, max as u8);
-    }
-    let hue_deg = if max == r {
-        60.0 * (g - b) / delta
-    } else if max == g {
-        120.0 + 60.0 * (b - r) / delta
-    } else {
-        240.0 + 60.0 * (r - g) / delta
-    };
-    let hue_deg = if hue_deg < 0.0 { hue_deg + 360.0 } else { hue_deg };
-    (hue_deg / 2.0, saturation, max as u8)
 }
 
 /// The rows and columns (inclusive) that hold every set pixel of the mask: the later passes look
@@ -255,7 +231,7 @@ fn redness(p: &[u8]) -> f64 {
 
 /// Moments over the blob and the ring of pixels touching it, each pixel weighted by its redness
 /// relative to the blob's interior (edge pixels partly covered by the mark weigh partly).
-fn soft_centroid(image: &ImageView<'_>, labels: &[u32], blob: Blob, config: &DetectorConfig) -> Detection {
+fn soft_centroid(image: &ImageView<'_>, labels: &[u32], blob: Blob, config: &DetectorConfig) -> Found {
     let (width, height) = (image.width, image.height);
     let in_blob = |x: usize, y: usize| labels[y * width + x] == blob.label;
     let near_blob = |x: usize, y: usize| {
@@ -282,7 +258,7 @@ fn soft_centroid(image: &ImageView<'_>, labels: &[u32], blob: Blob, config: &Det
         }
     }
     let near_border = x_lo == 0 || y_lo == 0 || x_hi == width - 1 || y_hi == height - 1;
-    Detection::found(image, sum_x / weight, sum_y / weight, weight, blob.area_px, near_border)
+    Found { cx: sum_x / weight, cy: sum_y / weight, area_px: weight, blob_px: blob.area_px, near_border }
 }
 
 /// The mean redness of blob pixels whose four neighbours are in the blob too.
