@@ -49,17 +49,16 @@ pub fn encoded_len<T: serde::Serialize>(value: &T, type_name: &'static str) -> R
     Ok(counter.0)
 }
 
-/// Encodes like [`encode`] into `out`, which must be exactly [`encoded_len`] bytes (shared
-/// memory loaned from a publisher, say).
-pub fn encode_into<T: serde::Serialize>(
+/// Encodes like [`encode`] into `out` (shared memory loaned from a publisher, say); a writer that
+/// fills up before the end is an error.
+pub fn encode_to<T: serde::Serialize>(
     value: &T,
-    out: &mut [u8],
+    out: &mut dyn std::io::Write,
     type_name: &'static str,
 ) -> Result<(), EncodeError> {
-    let (header, mut body) = out.split_at_mut(CDR_LE_HEADER.len().min(out.len()));
-    header.copy_from_slice(&CDR_LE_HEADER[..header.len()]);
-    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut body, value)
-        .map_err(|source| EncodeError { type_name, source })
+    let error = |source| EncodeError { type_name, source };
+    out.write_all(&CDR_LE_HEADER).map_err(|err| error(cdr_encoding::Error::from(err)))?;
+    cdr_encoding::to_writer::<T, LittleEndian, _>(out, value).map_err(error)
 }
 
 struct ByteCounter(usize);

@@ -24,7 +24,7 @@ pub mod tf2_msgs;
 pub mod trajectory_msgs;
 pub mod visualization_msgs;
 
-pub use cdr::{decode, encode, encode_into, encoded_len, DecodeError, EncodeError, CDR_LE_HEADER};
+pub use cdr::{decode, encode, encode_to, encoded_len, DecodeError, EncodeError, CDR_LE_HEADER};
 pub use registry::{type_info, type_info_by_hash, TypeInfo, ALL_TYPES};
 
 /// A typed message that can travel on a graspflow topic.
@@ -50,8 +50,8 @@ pub trait Message:
         encoded_len(self, Self::TYPE_NAME)
     }
 
-    fn encode_into(&self, out: &mut [u8]) -> Result<(), EncodeError> {
-        encode_into(self, out, Self::TYPE_NAME)
+    fn encode_to(&self, out: &mut dyn std::io::Write) -> Result<(), EncodeError> {
+        encode_to(self, out, Self::TYPE_NAME)
     }
 
     fn decode(bytes: &[u8]) -> Result<Self, DecodeError> {

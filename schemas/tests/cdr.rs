@@ -226,7 +226,7 @@ fn encoding_into_a_buffer_matches_encode() {
     let bytes = image.encode().expect("encode");
     assert_eq!(image.encoded_len().expect("length"), bytes.len());
     let mut out = vec![0xee; bytes.len()];
-    image.encode_into(&mut out).expect("encode into");
+    image.encode_to(&mut out.as_mut_slice()).expect("encode into");
     assert_eq!(out, bytes);
-    assert!(image.encode_into(&mut out[..10]).is_err(), "too small a buffer is an error");
+    assert!(image.encode_to(&mut &mut out[..10]).is_err(), "too small a buffer is an error");
 }

@@ -9,6 +9,8 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 use iceoryx2::service::ipc_threadsafe::Service as Svc;
+use std::io::Write;
+use std::mem::MaybeUninit;
 use std::time::Duration;
 
 pub(crate) type IoxNode = Node<Svc>;
@@ -150,16 +152,24 @@ impl IoxPublisher {
         self.notify()
     }
 
-    /// Sends `len` bytes that `fill` writes straight into shared memory.
+    /// Sends `len` bytes that `fill` writes straight into shared memory, once: the loan is not
+    /// zero-filled first, and is sent only when `fill` wrote every one of its bytes.
     pub fn send_with(
         &self,
         header: WireHeader,
         len: usize,
-        fill: &mut dyn FnMut(&mut [u8]) -> Result<(), String>,
+        fill: &mut dyn FnMut(&mut dyn Write) -> Result<(), String>,
     ) -> Result<(), String> {
-        let mut sample = self.publisher.loan_slice(len).map_err(|err| format!("loan: {err:?}"))?;
+        let mut sample = self.publisher.loan_slice_uninit(len).map_err(|err| format!("loan: {err:?}"))?;
         *sample.user_header_mut() = header;
-        fill(sample.payload_mut())?;
+        let mut writer = UninitWriter { out: sample.payload_mut(), written: 0 };
+        fill(&mut writer)?;
+        if writer.written != len {
+            return Err(format!("the encoder wrote {} of the {len} bytes it announced", writer.written));
+        }
+        // SAFETY: `UninitWriter` initialised bytes 0..written of the loan, and written == len.
+        #[allow(unsafe_code)]
+        let sample = unsafe { sample.assume_init() };
         sample.send().map_err(|err| format!("send: {err:?}"))?;
         self.notify()
     }
@@ -170,6 +180,27 @@ impl IoxPublisher {
 
     pub fn has_subscribers(&self) -> bool {
         self.service.dynamic_config().number_of_subscribers() > 0
+    }
+}
+
+/// Writes into a loan's uninitialised bytes from the front, counting what it has initialised.
+struct UninitWriter<'a> {
+    out: &'a mut [MaybeUninit<u8>],
+    written: usize,
+}
+
+impl Write for UninitWriter<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = buf.len().min(self.out.len() - self.written);
+        for (slot, byte) in self.out[self.written..self.written + n].iter_mut().zip(buf) {
+            slot.write(*byte);
+        }
+        self.written += n;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
     }
 }
 

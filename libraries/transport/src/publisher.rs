@@ -6,6 +6,7 @@ use crate::iceoryx_link::IoxPublisher;
 use crate::wire::WireHeader;
 use crate::zenoh_link::{self, ZenohPublisher};
 use graspflow_schemas::Message;
+use std::io::Write;
 use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -68,13 +69,13 @@ impl RawPublisher {
     pub fn publish_with(
         &self,
         len: usize,
-        fill: &mut dyn FnMut(&mut [u8]) -> Result<(), String>,
+        fill: &mut dyn FnMut(&mut dyn Write) -> Result<(), String>,
     ) -> Result<(), PublishError> {
         let header = self.next_header(len)?;
         let sent = match &self.link {
             PubLink::Iceoryx2(publisher) => publisher.send_with(header, len, fill),
             PubLink::Zenoh { publisher, .. } => {
-                let mut payload = vec![0; len];
+                let mut payload = Vec::with_capacity(len);
                 fill(&mut payload).and_then(|()| zenoh_link::put(publisher, payload, &header.to_bytes()))
             }
         };
@@ -136,7 +137,7 @@ impl<T: Message> Publisher<T> {
             return self.raw.publish_bytes(message.encode().map_err(encode_error)?);
         }
         let len = message.encoded_len().map_err(encode_error)?;
-        self.raw.publish_with(len, &mut |out| message.encode_into(out).map_err(|err| err.to_string()))
+        self.raw.publish_with(len, &mut |out| message.encode_to(out).map_err(|err| err.to_string()))
     }
 
     pub fn raw(&self) -> &RawPublisher {
