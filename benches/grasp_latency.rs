@@ -65,10 +65,24 @@ fn in_process(frames: &[(Image, JointState)]) -> Result<Vec<f64>> {
     Ok(latencies_ms)
 }
 
-/// The committed pipeline for `trials` grasps; its report carries the latency percentiles.
-fn pipeline(trials: usize) -> Result<serde_json::Value> {
+/// The committed pipeline for `trials` grasps, with its nodes' zenoh links `direct` (the default)
+/// or through the `router`; its report carries the latency percentiles.
+fn pipeline(trials: usize, links: &str) -> Result<serde_json::Value> {
+    let committed =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))?;
+    let variant = committed.replace(
+        "    multicast_scouting: false\n",
+        &format!("    multicast_scouting: false\n    node_links: {links}\n"),
+    );
+    if variant == committed {
+        bail!("pipelines/grasp_sim.yaml no longer has the `multicast_scouting: false` line this bench edits");
+    }
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/target/bench-runs");
+    std::fs::create_dir_all(dir)?;
+    let file = format!("{dir}/grasp_sim_{links}.yaml");
+    std::fs::write(&file, variant)?;
     let output = Command::new(env!("CARGO_BIN_EXE_graspflow"))
-        .args(["run", "pipelines/grasp_sim.yaml", "--json", "--set"])
+        .args(["run", &file, "--json", "--set"])
         .arg(format!("trials.count={trials}"))
         .args(["--run-dir", "target/bench-runs"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -85,24 +99,23 @@ fn main() -> Result<()> {
     let (trials, count) = (arg("--trials", 10), arg("--frames", 300));
     let pepper = Pepper::load_default()?;
     let floor = in_process(&frames(&pepper, count)?)?;
-    let report = pipeline(trials)?;
-    println!("| path                                  | samples | p50 ms | p99 ms |");
-    println!("|---------------------------------------|--------:|-------:|-------:|");
+    let direct = pipeline(trials, "direct")?;
+    let router = pipeline(trials, "router")?;
+    println!("| path                                        | samples | p50 ms | p99 ms |");
+    println!("|---------------------------------------------|--------:|-------:|-------:|");
     let (n, p50, p99) = (floor.len(), percentile(&floor, 0.5), percentile(&floor, 0.99));
-    println!("| in one process (detect, SVM, GRU)     | {n:>7} | {p50:>6.3} | {p99:>6.3} |");
-    let get = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
-    println!(
-        "| pipeline: frame stamp to trajectory   | {:>7} | {:>6.3} | {:>6.3} |",
-        report["latency_samples"].as_u64().unwrap_or(0),
-        get("latency_p50_ms"),
-        get("latency_p99_ms")
-    );
-    println!(
-        "| pipeline: GRU inference alone         | {:>7} | {:>6.3} | {:>6.3} |",
-        report["latency_samples"].as_u64().unwrap_or(0),
-        get("inference_p50_ms"),
-        get("inference_p99_ms")
-    );
-    println!("({trials} grasp trials: {} successes)", report["successes"]);
+    println!("| in one process (detect, SVM, GRU)           | {n:>7} | {p50:>6.3} | {p99:>6.3} |");
+    report_row("pipeline: frame stamp to trajectory", &direct, "latency");
+    report_row("  with node_links: router", &router, "latency");
+    report_row("pipeline: GRU inference alone", &direct, "inference");
+    println!("({trials} grasp trials each: {} and {} successes)", direct["successes"], router["successes"]);
     Ok(())
+}
+
+/// One row from a run's report: `{what}_p50_ms` and `{what}_p99_ms`.
+fn report_row(name: &str, report: &serde_json::Value, what: &str) {
+    let get = |key: String| report[key].as_f64().unwrap_or(f64::NAN);
+    let samples = report["latency_samples"].as_u64().unwrap_or(0);
+    let (p50, p99) = (get(format!("{what}_p50_ms")), get(format!("{what}_p99_ms")));
+    println!("| {name:<43} | {samples:>7} | {p50:>6.3} | {p99:>6.3} |");
 }

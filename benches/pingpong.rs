@@ -6,6 +6,7 @@
 use anyhow::{bail, Context, Result};
 use graspflow_transport::{
     Backend, Bus, BusConfig, QueuePolicy, RawPublisher, RawSubscriber, TopicConfig, ZenohConfig, ZenohMode,
+    ZenohRouter,
 };
 use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
@@ -22,12 +23,23 @@ enum Kind {
     Iceoryx2Wait,
     ZenohTcp,
     ZenohUnix,
+    /// Both ends clients of a router, as a graph's nodes with `node_links: router`.
+    ZenohClientsOfRouter,
+    /// Both ends peers that meet at a router and link directly, as with `node_links: direct`.
+    ZenohPeersViaRouter,
     UnixSocket,
 }
 
 impl Kind {
-    const ALL: [Kind; 5] =
-        [Kind::Iceoryx2Poll, Kind::Iceoryx2Wait, Kind::ZenohTcp, Kind::ZenohUnix, Kind::UnixSocket];
+    const ALL: [Kind; 7] = [
+        Kind::Iceoryx2Poll,
+        Kind::Iceoryx2Wait,
+        Kind::ZenohTcp,
+        Kind::ZenohUnix,
+        Kind::ZenohClientsOfRouter,
+        Kind::ZenohPeersViaRouter,
+        Kind::UnixSocket,
+    ];
 
     fn name(self) -> &'static str {
         match self {
@@ -35,6 +47,8 @@ impl Kind {
             Kind::Iceoryx2Wait => "iceoryx2 (event wait)",
             Kind::ZenohTcp => "zenoh tcp loopback",
             Kind::ZenohUnix => "zenoh unix socket",
+            Kind::ZenohClientsOfRouter => "zenoh clients of a router",
+            Kind::ZenohPeersViaRouter => "zenoh peers met at router",
             Kind::UnixSocket => "raw unix socket",
         }
     }
@@ -48,7 +62,7 @@ impl Kind {
 fn rendezvous(kind: Kind, size: usize) -> String {
     let pid = std::process::id();
     match kind {
-        Kind::ZenohTcp => {
+        Kind::ZenohTcp | Kind::ZenohClientsOfRouter | Kind::ZenohPeersViaRouter => {
             let port = std::net::TcpListener::bind("127.0.0.1:0")
                 .and_then(|l| l.local_addr())
                 .map(|a| a.port())
@@ -63,8 +77,13 @@ fn rendezvous(kind: Kind, size: usize) -> String {
 
 fn bus(kind: Kind, place: &str, listen: bool) -> Bus {
     let endpoints = vec![place.to_string()];
-    let (listen, connect) = if listen { (endpoints, vec![]) } else { (vec![], endpoints) };
-    let zenoh = ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false };
+    let (mode, listen, connect) = match kind {
+        Kind::ZenohClientsOfRouter => (ZenohMode::Client, vec![], endpoints),
+        Kind::ZenohPeersViaRouter => (ZenohMode::Peer, vec!["tcp/127.0.0.1:0".to_string()], endpoints),
+        _ if listen => (ZenohMode::Peer, endpoints, vec![]),
+        _ => (ZenohMode::Peer, vec![], endpoints),
+    };
+    let zenoh = ZenohConfig { mode, listen, connect, multicast_scouting: false, ..ZenohConfig::default() };
     // zenoh sessions here only reach each other (no scouting), so a fixed prefix is private.
     let prefix = if matches!(kind, Kind::Iceoryx2Poll | Kind::Iceoryx2Wait) {
         place.to_string()
@@ -75,8 +94,11 @@ fn bus(kind: Kind, place: &str, listen: bool) -> Bus {
 }
 
 fn topic(kind: Kind, name: &str) -> TopicConfig {
-    let backend =
-        if matches!(kind, Kind::ZenohTcp | Kind::ZenohUnix) { Backend::Zenoh } else { Backend::Iceoryx2 };
+    let backend = if matches!(kind, Kind::Iceoryx2Poll | Kind::Iceoryx2Wait) {
+        Backend::Iceoryx2
+    } else {
+        Backend::Zenoh
+    };
     TopicConfig::new(name, backend)
 }
 
@@ -186,6 +208,10 @@ fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Durati
         let _ = std::fs::remove_file(&place);
         return result;
     }
+    let _router = match kind {
+        Kind::ZenohClientsOfRouter | Kind::ZenohPeersViaRouter => Some(router(&place)?),
+        _ => None,
+    };
     let (_bus, mut ports) = Ports::open(kind, &place, true, "ping", "pong")?;
     let mut child = spawn_pong(kind, &place)?;
     wait_for_pong(&mut ports, &payload)?;
@@ -201,6 +227,13 @@ fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Durati
     child.kill().ok();
     child.wait()?;
     result
+}
+
+/// The rendezvous of the two router rows, in the ping process as in a launcher.
+fn router(place: &str) -> Result<ZenohRouter> {
+    let config =
+        ZenohConfig { listen: vec![place.to_string()], multicast_scouting: false, ..ZenohConfig::default() };
+    Ok(ZenohRouter::start(&config)?)
 }
 
 fn wait_for_pong(ports: &mut Ports, payload: &[u8]) -> Result<()> {
@@ -254,7 +287,7 @@ fn print_row(name: &str, size: usize, mut rtts: Vec<Duration>, total: Duration) 
     let one_way_us = |d: Duration| d.as_secs_f64() * 1e6 / 2.0;
     let messages_per_sec = 2.0 * rtts.len() as f64 / total.as_secs_f64();
     println!(
-        "| {name:<22} | {size:>7} | {:>9.1} | {:>9.1} | {messages_per_sec:>11.0} |",
+        "| {name:<25} | {size:>7} | {:>9.1} | {:>9.1} | {messages_per_sec:>11.0} |",
         one_way_us(percentile(&rtts, 0.5)),
         one_way_us(percentile(&rtts, 0.99)),
     );
@@ -272,8 +305,8 @@ fn main() -> Result<()> {
     }
     let rounds = rounds_arg(&args);
     println!("ping-pong between two processes, {rounds} round trips after {WARMUP} warm-up; one-way = round trip / 2");
-    println!("| transport              |   bytes | p50 us    | p99 us    | messages/s  |");
-    println!("|------------------------|--------:|----------:|----------:|------------:|");
+    println!("| transport                 |   bytes | p50 us    | p99 us    | messages/s  |");
+    println!("|---------------------------|--------:|----------:|----------:|------------:|");
     for size in SIZES {
         let (rtts, total) = memcpy(size, rounds);
         print_row("memcpy (baseline)", size, rtts, total);

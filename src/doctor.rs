@@ -75,7 +75,13 @@ fn print_table(reports: &[TypeReport]) {
 }
 
 fn bus_config(prefix: &str, listen: Vec<String>, connect: Vec<String>) -> BusConfig {
-    let zenoh = ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false };
+    let zenoh = ZenohConfig {
+        mode: ZenohMode::Peer,
+        listen,
+        connect,
+        multicast_scouting: false,
+        ..ZenohConfig::default()
+    };
     BusConfig { prefix: prefix.to_string(), zenoh, ..Default::default() }
 }
 

@@ -24,7 +24,13 @@ const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
 const DEADLINE: Duration = Duration::from_secs(30);
 
 fn bus(prefix: &str, listen: Vec<String>, connect: Vec<String>) -> BusConfig {
-    let zenoh = ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false };
+    let zenoh = ZenohConfig {
+        mode: ZenohMode::Peer,
+        listen,
+        connect,
+        multicast_scouting: false,
+        ..ZenohConfig::default()
+    };
     BusConfig { prefix: prefix.into(), zenoh, ..Default::default() }
 }
 

@@ -1,7 +1,11 @@
 //! The launcher's zenoh router, the rendezvous its nodes (and taps) connect to.
 
 use crate::supervise::LaunchError;
-use graspflow_transport::{BusConfig, ZenohConfig, ZenohMode, ZenohRouter};
+use graspflow_transport::{BusConfig, NodeLinks, ZenohConfig, ZenohMode, ZenohRouter};
+
+/// Where a node peer listens for the other nodes of its host: loopback, a port of the system's
+/// choosing.
+const DIRECT_LISTEN: &str = "tcp/127.0.0.1:0";
 
 /// Free ports tried for the rendezvous before giving up (another process may take one between
 /// the probe and the router's bind).
@@ -36,12 +40,15 @@ pub fn free_local_endpoint() -> std::io::Result<String> {
     Ok(format!("tcp/127.0.0.1:{port}"))
 }
 
-/// Nodes are zenoh clients of their launcher's router; the routers reach each other (another
+/// Nodes connect to their launcher's router, as peers that then link to each other directly
+/// (`node_links: direct`) or as its clients (`router`); the routers reach each other (another
 /// host's launcher) through the pipeline's `connect` endpoints.
 pub(crate) fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
     let mut bus = bus.clone();
-    bus.zenoh.mode = ZenohMode::Client;
-    bus.zenoh.listen.clear();
+    (bus.zenoh.mode, bus.zenoh.listen) = match bus.zenoh.node_links {
+        NodeLinks::Direct => (ZenohMode::Peer, vec![DIRECT_LISTEN.to_string()]),
+        NodeLinks::Router => (ZenohMode::Client, vec![]),
+    };
     bus.zenoh.connect = rendezvous.to_vec();
     bus
 }

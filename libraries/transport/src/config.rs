@@ -55,12 +55,33 @@ pub struct ZenohConfig {
     pub connect: Vec<String>,
     /// Find peers on the local network by UDP multicast.
     pub multicast_scouting: bool,
+    /// How the nodes that one launcher starts reach each other over zenoh.
+    pub node_links: NodeLinks,
 }
 
 impl Default for ZenohConfig {
     fn default() -> Self {
-        Self { mode: ZenohMode::Peer, listen: vec![], connect: vec![], multicast_scouting: true }
+        Self {
+            mode: ZenohMode::Peer,
+            listen: vec![],
+            connect: vec![],
+            multicast_scouting: true,
+            node_links: NodeLinks::default(),
+        }
     }
+}
+
+/// How a launcher's nodes reach each other. Either way they meet at the launcher's router, which
+/// also serves taps and the routers of other hosts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum NodeLinks {
+    /// Each node is a zenoh peer listening on loopback; peers learn of each other from the
+    /// router (gossip) and connect directly, so a sample between two nodes takes one TCP leg.
+    #[default]
+    Direct,
+    /// Each node is a client of the router; every sample crosses it (two TCP legs).
+    Router,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]

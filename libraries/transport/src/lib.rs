@@ -29,8 +29,8 @@ mod zenoh_link;
 
 pub use bus::Bus;
 pub use config::{
-    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, QueuePolicy, TopicConfig, ZenohConfig,
-    ZenohMode,
+    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks, QueuePolicy, TopicConfig,
+    ZenohConfig, ZenohMode,
 };
 pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};

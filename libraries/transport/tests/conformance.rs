@@ -38,7 +38,13 @@ fn free_tcp_port() -> u16 {
 }
 
 fn isolated_zenoh(listen: Vec<String>, connect: Vec<String>) -> ZenohConfig {
-    ZenohConfig { mode: ZenohMode::Peer, listen, connect, multicast_scouting: false }
+    ZenohConfig {
+        mode: ZenohMode::Peer,
+        listen,
+        connect,
+        multicast_scouting: false,
+        ..ZenohConfig::default()
+    }
 }
 
 fn pair(variant: Variant) -> Pair {
