@@ -1,4 +1,5 @@
 //! One conformance suite, run against every backend: zenoh over TCP, zenoh over a unix socket,
+//! zenoh peers that meet at a router and link directly (how a launcher's nodes reach each other),
 //! and iceoryx2 shared memory. Each test uses its own endpoints, key prefix and service names,
 //! so tests run in parallel. Waits have deadlines; no test asserts a duration.
 
@@ -17,6 +18,7 @@ const QUIET: Duration = Duration::from_millis(300);
 enum Variant {
     ZenohTcp,
     ZenohUnix,
+    ZenohPeersViaRouter,
     Iceoryx2,
 }
 
@@ -25,6 +27,8 @@ struct Pair {
     a: Bus,
     b: Bus,
     topic: TopicConfig,
+    /// The rendezvous of [`Variant::ZenohPeersViaRouter`], kept while the pair lives.
+    _router: Option<ZenohRouter>,
 }
 
 fn unique(label: &str) -> String {
@@ -54,12 +58,30 @@ fn pair(variant: Variant) -> Pair {
         Variant::ZenohUnix => {
             (Backend::Zenoh, format!("unixsock-stream/{}/{prefix}.sock", std::env::temp_dir().display()))
         }
+        Variant::ZenohPeersViaRouter => return peers_via_router(),
         Variant::Iceoryx2 => (Backend::Iceoryx2, String::new()),
     };
     let config = |zenoh| BusConfig { prefix: prefix.clone(), zenoh, iceoryx2: Iceoryx2Config::default() };
     let a = Bus::new(unique("a"), config(isolated_zenoh(vec![endpoint.clone()], vec![])));
     let b = Bus::new(unique("b"), config(isolated_zenoh(vec![], vec![endpoint])));
-    Pair { a, b, topic: TopicConfig::new("/conformance/topic", backend) }
+    Pair { a, b, topic: TopicConfig::new("/conformance/topic", backend), _router: None }
+}
+
+/// Two peers that listen on loopback ports of their own and connect to a router, as
+/// `node_links: direct` makes a launcher's nodes.
+fn peers_via_router() -> Pair {
+    let rendezvous = format!("tcp/127.0.0.1:{}", free_tcp_port());
+    let router = ZenohRouter::start(&isolated_zenoh(vec![rendezvous.clone()], vec![])).expect("router");
+    let prefix = unique("bus");
+    let bus = |name| {
+        let zenoh = isolated_zenoh(vec!["tcp/127.0.0.1:0".into()], vec![rendezvous.clone()]);
+        Bus::new(
+            unique(name),
+            BusConfig { prefix: prefix.clone(), zenoh, iceoryx2: Iceoryx2Config::default() },
+        )
+    };
+    let (a, b) = (bus("a"), bus("b"));
+    Pair { a, b, topic: TopicConfig::new("/conformance/topic", Backend::Zenoh), _router: Some(router) }
 }
 
 fn header(n: i32) -> Header {
@@ -291,7 +313,7 @@ macro_rules! conformance {
     )*};
 }
 
-conformance!(ZenohTcp, ZenohUnix, Iceoryx2);
+conformance!(ZenohTcp, ZenohUnix, ZenohPeersViaRouter, Iceoryx2);
 
 #[test]
 fn a_taken_port_names_the_topic_and_the_backend() {
