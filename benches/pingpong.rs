@@ -22,6 +22,8 @@ enum Kind {
     Iceoryx2Poll,
     Iceoryx2Wait,
     ZenohTcp,
+    /// Two zenoh sessions used directly, without graspflow's layer: the baseline for `ZenohTcp`.
+    ZenohBare,
     ZenohUnix,
     /// Both ends clients of a router, as a graph's nodes with `node_links: router`.
     ZenohClientsOfRouter,
@@ -31,10 +33,11 @@ enum Kind {
 }
 
 impl Kind {
-    const ALL: [Kind; 7] = [
+    const ALL: [Kind; 8] = [
         Kind::Iceoryx2Poll,
         Kind::Iceoryx2Wait,
         Kind::ZenohTcp,
+        Kind::ZenohBare,
         Kind::ZenohUnix,
         Kind::ZenohClientsOfRouter,
         Kind::ZenohPeersViaRouter,
@@ -46,6 +49,7 @@ impl Kind {
             Kind::Iceoryx2Poll => "iceoryx2 (busy poll)",
             Kind::Iceoryx2Wait => "iceoryx2 (event wait)",
             Kind::ZenohTcp => "zenoh tcp loopback",
+            Kind::ZenohBare => "bare zenoh tcp (baseline)",
             Kind::ZenohUnix => "zenoh unix socket",
             Kind::ZenohClientsOfRouter => "zenoh clients of a router",
             Kind::ZenohPeersViaRouter => "zenoh peers met at router",
@@ -62,7 +66,7 @@ impl Kind {
 fn rendezvous(kind: Kind, size: usize) -> String {
     let pid = std::process::id();
     match kind {
-        Kind::ZenohTcp | Kind::ZenohClientsOfRouter | Kind::ZenohPeersViaRouter => {
+        Kind::ZenohTcp | Kind::ZenohBare | Kind::ZenohClientsOfRouter | Kind::ZenohPeersViaRouter => {
             let port = std::net::TcpListener::bind("127.0.0.1:0")
                 .and_then(|l| l.local_addr())
                 .map(|a| a.port())
@@ -148,6 +152,9 @@ fn send(publisher: &RawPublisher, payload: &[u8]) -> Result<()> {
 }
 
 fn pong(kind: Kind, place: &str) -> Result<()> {
+    if kind == Kind::ZenohBare {
+        return bare::pong(place);
+    }
     if kind == Kind::UnixSocket {
         let mut stream = UnixStream::connect(place)?;
         let mut buf = Vec::new();
@@ -191,6 +198,17 @@ fn spawn_pong(kind: Kind, place: &str) -> Result<Child> {
 fn ping(kind: Kind, size: usize, rounds: usize) -> Result<(Vec<Duration>, Duration)> {
     let place = rendezvous(kind, size);
     let payload = vec![0x5a_u8; size];
+    if kind == Kind::ZenohBare {
+        let (session, publisher, subscriber) = bare::open(&place, true, "ping", "pong")?;
+        let mut child = spawn_pong(kind, &place)?;
+        bare::wait_for_pong(&publisher, &subscriber, &payload)?;
+        let mut once = || bare::round_trip(&publisher, &subscriber, &payload);
+        let result = time_rounds(rounds, &mut once);
+        child.kill().ok();
+        child.wait()?;
+        drop(session);
+        return result;
+    }
     if kind == Kind::UnixSocket {
         let _ = std::fs::remove_file(&place);
         let listener = UnixListener::bind(&place)?;
@@ -317,4 +335,83 @@ fn main() -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Two zenoh sessions as zenoh's own examples use them: a publisher with
+/// `CongestionControl::Block` (as graspflow's), a subscriber with its default FIFO channel, no
+/// attachment, no checks.
+mod bare {
+    use anyhow::{bail, Result};
+    use std::time::{Duration, Instant};
+    use zenoh::handlers::FifoChannelHandler;
+    use zenoh::pubsub::{Publisher, Subscriber};
+    use zenoh::sample::Sample;
+    use zenoh::Wait;
+
+    type Ports = (zenoh::Session, Publisher<'static>, Subscriber<FifoChannelHandler<Sample>>);
+
+    pub fn open(place: &str, listen: bool, out: &str, inp: &str) -> Result<Ports> {
+        let mut config = zenoh::Config::default();
+        let endpoints = serde_json::to_string(&[place]).unwrap_or_default();
+        let key = if listen { "listen/endpoints" } else { "connect/endpoints" };
+        for (key, value) in [
+            ("mode", "\"peer\"".to_string()),
+            (key, endpoints),
+            ("scouting/multicast/enabled", "false".into()),
+        ] {
+            config.insert_json5(key, &value).map_err(|err| anyhow::anyhow!("{key}: {err}"))?;
+        }
+        let session = zenoh::open(config).wait().map_err(|err| anyhow::anyhow!("{err}"))?;
+        let publisher = session
+            .declare_publisher(format!("gf-bench-bare/{out}"))
+            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .wait()
+            .map_err(|err| anyhow::anyhow!("{err}"))?;
+        let subscriber = session
+            .declare_subscriber(format!("gf-bench-bare/{inp}"))
+            .wait()
+            .map_err(|err| anyhow::anyhow!("{err}"))?;
+        Ok((session, publisher, subscriber))
+    }
+
+    pub fn round_trip(
+        publisher: &Publisher<'static>,
+        subscriber: &Subscriber<FifoChannelHandler<Sample>>,
+        payload: &[u8],
+    ) -> Result<()> {
+        publisher.put(payload.to_vec()).wait().map_err(|err| anyhow::anyhow!("{err}"))?;
+        match subscriber.recv_timeout(super::DEADLINE) {
+            Ok(Some(sample)) if sample.payload().len() == payload.len() => Ok(()),
+            Ok(Some(sample)) => bail!("reply of {} bytes, sent {}", sample.payload().len(), payload.len()),
+            _ => bail!("no reply within {:?}", super::DEADLINE),
+        }
+    }
+
+    pub fn wait_for_pong(
+        publisher: &Publisher<'static>,
+        subscriber: &Subscriber<FifoChannelHandler<Sample>>,
+        payload: &[u8],
+    ) -> Result<()> {
+        let deadline = Instant::now() + super::DEADLINE;
+        while Instant::now() < deadline {
+            publisher.put(payload.to_vec()).wait().map_err(|err| anyhow::anyhow!("{err}"))?;
+            if let Ok(Some(_)) = subscriber.recv_timeout(Duration::from_millis(100)) {
+                while let Ok(Some(_)) = subscriber.recv_timeout(Duration::from_millis(100)) {}
+                return Ok(());
+            }
+        }
+        bail!("the pong process never answered")
+    }
+
+    /// Echoes every sample until none came for 5 s.
+    pub fn pong(place: &str) -> Result<()> {
+        let (_session, publisher, subscriber) = open(place, false, "pong", "ping")?;
+        while let Ok(Some(sample)) = subscriber.recv_timeout(Duration::from_secs(5)) {
+            publisher
+                .put(sample.payload().to_bytes().into_owned())
+                .wait()
+                .map_err(|err| anyhow::anyhow!("{err}"))?;
+        }
+        Ok(())
+    }
 }
