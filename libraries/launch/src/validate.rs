@@ -4,7 +4,7 @@ use crate::diagnostic::Diagnostic;
 use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue};
 use graspflow_sdk::{PortSpec, Ports, ProgramInfo};
-use graspflow_transport::{default_max_payload_bytes, QueuePolicy};
+use graspflow_transport::{default_max_payload_bytes, Backend, QueuePolicy};
 use serde_saphyr::{Location, Spanned};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
@@ -332,6 +332,9 @@ impl Checker<'_> {
                 );
                 self.error(&at, message);
             }
+            if let Some(message) = shared_memory_across_hosts(raw, topic, id) {
+                self.error(&at, message);
+            }
             topic.subscribers.push(id.to_string());
         } else if raw_input.external && !port.msg_type.is_empty() {
             topics.insert(port.topic.clone(), GraphTopic::of_port(port, None, vec![id.to_string()]));
@@ -345,6 +348,23 @@ impl Checker<'_> {
             self.error(&at, message);
         }
     }
+}
+
+/// An iceoryx2 topic is shared memory: its publisher and subscriber must run on one host. Nodes
+/// that name no host are not judged here.
+fn shared_memory_across_hosts(raw: &RawPipeline, topic: &GraphTopic, subscriber: &str) -> Option<String> {
+    if topic.backend != Backend::Iceoryx2 {
+        return None;
+    }
+    let host = |id: &str| raw.nodes.iter().find(|n| n.id.value == id).and_then(|n| n.host.clone());
+    let publisher = topic.publisher.as_deref()?;
+    let (from, to) = (host(publisher)?, host(subscriber)?);
+    (from != to).then(|| {
+        format!(
+            "topic {} is iceoryx2 (shared memory, one host) but {publisher} publishes it on host {from} and {subscriber} reads it on host {to}: make it zenoh",
+            topic.name
+        )
+    })
 }
 
 #[derive(Clone, Copy)]
