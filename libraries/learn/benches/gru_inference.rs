@@ -54,6 +54,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }),
         ),
         (
+            "FusedGru::forward_portable",
+            time(rounds, || {
+                black_box(fused.forward_portable(black_box(&input)));
+            }),
+        ),
+        (
             "GruNet::forward (candle)",
             time(rounds, || {
                 let out = net.forward(black_box(&tensor)).and_then(|t| t.flatten_all()?.to_vec1::<f32>());

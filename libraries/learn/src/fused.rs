@@ -13,9 +13,10 @@ const GATES: usize = 3 * HIDDEN;
 
 #[derive(Clone, Debug)]
 struct Layer {
-    /// input x GATES, input-major: column `c` holds input `c`'s weight in every gate row, so a
-    /// projection is `input` multiply-adds over GATES contiguous lanes, which the compiler
-    /// vectorises (no reduction: each gate row sums its inputs in order).
+    /// GATES x input in blocks of [`BLOCK`] gate rows, each block input-major: within a block,
+    /// input `c`'s weights for the block's rows are contiguous. A projection is then, block by
+    /// block, `input` multiply-adds over BLOCK lanes read in order, which the compiler vectorises
+    /// (no reduction: each gate row sums its inputs in order).
     w_ih_t: Vec<f32>,
     w_hh_t: Vec<f32>,
     b_ih: [f32; GATES],
@@ -56,6 +57,17 @@ fn transposed(values: &[f32], rows: usize, columns: usize) -> Vec<f32> {
     (0..columns * rows).map(|k| values[(k % rows) * columns + k / rows]).collect()
 }
 
+/// `GATES` x `columns` row-major to the blocked layout of [`Layer::w_ih_t`].
+fn blocked(values: &[f32], columns: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(values.len());
+    for start in (0..GATES).step_by(BLOCK) {
+        for column in 0..columns {
+            out.extend((start..start + BLOCK).map(|row| values[row * columns + column]));
+        }
+    }
+    out
+}
+
 fn array<const N: usize>(values: Vec<f32>) -> [f32; N] {
     std::array::from_fn(|i| values[i])
 }
@@ -64,8 +76,8 @@ fn layer(tensors: &HashMap<String, Tensor>, prefix: &str, input: usize) -> Resul
     let w_ih = take(tensors, &format!("{prefix}.weight_ih_l0"), GATES * input)?;
     let w_hh = take(tensors, &format!("{prefix}.weight_hh_l0"), GATES * HIDDEN)?;
     Ok(Layer {
-        w_ih_t: transposed(&w_ih, GATES, input),
-        w_hh_t: transposed(&w_hh, GATES, HIDDEN),
+        w_ih_t: blocked(&w_ih, input),
+        w_hh_t: blocked(&w_hh, HIDDEN),
         b_ih: array(take(tensors, &format!("{prefix}.bias_ih_l0"), GATES)?),
         b_hh: array(take(tensors, &format!("{prefix}.bias_hh_l0"), GATES)?),
     })
@@ -84,13 +96,38 @@ impl FusedGru {
 
     /// The 20 generated points (normalised) for one normalised input, given at every step
     /// (one-to-many): layer 1's input projection is made once.
+    ///
+    /// On a CPU with AVX2 the same code is compiled 8 lanes wide instead of SSE2's 4. Each lane
+    /// still sums its inputs in the same order and Rust never fuses a multiply and an add, so both
+    /// paths give the same bits (`tests/learning.rs`).
     pub fn forward(&self, input: &[f32; INPUTS]) -> [[f32; JOINTS]; GENERATED] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[allow(unsafe_code)]
+            // SAFETY: `forward_avx2` only needs AVX2, which the CPU was just found to have.
+            return unsafe { self.forward_avx2(input) };
+        }
+        self.forward_portable(input)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn forward_avx2(&self, input: &[f32; INPUTS]) -> [[f32; JOINTS]; GENERATED] {
+        self.forward_portable(input)
+    }
+
+    /// [`Self::forward`] for the baseline target (SSE2 on x86-64); public so that a test can check
+    /// that both paths agree.
+    #[inline(always)]
+    pub fn forward_portable(&self, input: &[f32; INPUTS]) -> [[f32; JOINTS]; GENERATED] {
         let projected = project_gates(&self.layer1.b_ih, &self.layer1.w_ih_t, input);
         let (mut h1, mut h2) = ([0.0f32; HIDDEN], [0.0f32; HIDDEN]);
-        std::array::from_fn(|_| {
-            h1 = step(&self.layer1, &projected, &h1);
-            self.upper(&h1, &mut h2)
-        })
+        let mut points = [[0.0f32; JOINTS]; GENERATED];
+        for point in &mut points {
+            h1 = step(&projected, &project_gates(&self.layer1.b_hh, &self.layer1.w_hh_t, &h1), &h1);
+            *point = self.upper(&h1, &mut h2);
+        }
+        points
     }
 
     /// The 20 points (normalised) from `first`, step t + 1's input made by `next` from step t's
@@ -102,7 +139,8 @@ impl FusedGru {
     ) -> [[f32; JOINTS]; GENERATED] {
         let (mut h1, mut h2, mut input) = ([0.0f32; HIDDEN], [0.0f32; HIDDEN], *first);
         std::array::from_fn(|_| {
-            h1 = step(&self.layer1, &project_gates(&self.layer1.b_ih, &self.layer1.w_ih_t, &input), &h1);
+            let ih = project_gates(&self.layer1.b_ih, &self.layer1.w_ih_t, &input);
+            h1 = step(&ih, &project_gates(&self.layer1.b_hh, &self.layer1.w_hh_t, &h1), &h1);
             let output = self.upper(&h1, &mut h2);
             input = next(&output);
             output
@@ -110,13 +148,20 @@ impl FusedGru {
     }
 
     /// Layer 2 (its state `h2` advanced) and the linear head, from layer 1's new state.
+    #[inline(always)]
     fn upper(&self, h1: &[f32; HIDDEN], h2: &mut [f32; HIDDEN]) -> [f32; JOINTS] {
-        *h2 = step(&self.layer2, &project_gates(&self.layer2.b_ih, &self.layer2.w_ih_t, h1), h2);
+        let (ih, hh) = project_gates_pair(
+            [&self.layer2.b_ih, &self.layer2.b_hh],
+            [&self.layer2.w_ih_t, &self.layer2.w_hh_t],
+            [h1, h2],
+        );
+        *h2 = step(&ih, &hh, h2);
         project(&self.head_b, &self.head_w_t, h2)
     }
 }
 
 /// `bias + W x` with `W` stored input-major (`w_t`: one column of N per input).
+#[inline(always)]
 fn project<const N: usize>(bias: &[f32; N], w_t: &[f32], x: &[f32]) -> [f32; N] {
     let mut sum = *bias;
     for (column, &value) in w_t.chunks_exact(N).zip(x) {
@@ -130,14 +175,16 @@ fn project<const N: usize>(bias: &[f32; N], w_t: &[f32], x: &[f32]) -> [f32; N] 
 /// Gate rows summed together in [`project_gates`]; divides GATES.
 const BLOCK: usize = 40;
 
-/// [`project`] for the GATES rows, a block of rows at a time, so that a block's partial sums stay
-/// in registers across all the inputs instead of going through memory once per input.
-fn project_gates(bias: &[f32; GATES], w_t: &[f32], x: &[f32]) -> [f32; GATES] {
+/// [`project`] for the GATES rows from the blocked weights, a block of rows at a time, so that a
+/// block's partial sums stay in registers across all the inputs instead of going through memory
+/// once per input.
+#[inline(always)]
+fn project_gates(bias: &[f32; GATES], w_blocked: &[f32], x: &[f32]) -> [f32; GATES] {
     let mut sum = *bias;
-    for (start, block) in (0..GATES).step_by(BLOCK).zip(sum.chunks_exact_mut(BLOCK)) {
+    for (block, weights) in sum.chunks_exact_mut(BLOCK).zip(w_blocked.chunks_exact(BLOCK * x.len())) {
         let mut partial: [f32; BLOCK] = std::array::from_fn(|j| block[j]);
-        for (column, &value) in w_t.chunks_exact(GATES).zip(x) {
-            for (lane, weight) in partial.iter_mut().zip(&column[start..start + BLOCK]) {
+        for (column, &value) in weights.chunks_exact(BLOCK).zip(x) {
+            for (lane, weight) in partial.iter_mut().zip(column) {
                 *lane += weight * value;
             }
         }
@@ -146,10 +193,41 @@ fn project_gates(bias: &[f32; GATES], w_t: &[f32], x: &[f32]) -> [f32; GATES] {
     sum
 }
 
-/// One GRU step from the input's projection `ih` (PyTorch's equations, gates r, z, n). Each loop
-/// runs over independent lanes, so the compiler vectorises the activations too.
-fn step(layer: &Layer, ih: &[f32; GATES], h: &[f32; HIDDEN]) -> [f32; HIDDEN] {
-    let hh = project_gates(&layer.b_hh, &layer.w_hh_t, h);
+/// Two [`project_gates`] of HIDDEN inputs each in one loop: the two sets of partial sums are
+/// independent, so their additions overlap instead of waiting on each other's latency.
+#[inline(always)]
+fn project_gates_pair(
+    bias: [&[f32; GATES]; 2],
+    w_blocked: [&[f32]; 2],
+    x: [&[f32; HIDDEN]; 2],
+) -> ([f32; GATES], [f32; GATES]) {
+    let (mut sum_a, mut sum_b) = (*bias[0], *bias[1]);
+    for ((block_a, block_b), (weights_a, weights_b)) in sum_a
+        .chunks_exact_mut(BLOCK)
+        .zip(sum_b.chunks_exact_mut(BLOCK))
+        .zip(w_blocked[0].chunks_exact(BLOCK * HIDDEN).zip(w_blocked[1].chunks_exact(BLOCK * HIDDEN)))
+    {
+        let mut partial_a: [f32; BLOCK] = std::array::from_fn(|j| block_a[j]);
+        let mut partial_b: [f32; BLOCK] = std::array::from_fn(|j| block_b[j]);
+        let columns = weights_a.chunks_exact(BLOCK).zip(weights_b.chunks_exact(BLOCK));
+        for ((column_a, column_b), (&value_a, &value_b)) in columns.zip(x[0].iter().zip(x[1])) {
+            for (lane, weight) in partial_a.iter_mut().zip(column_a) {
+                *lane += weight * value_a;
+            }
+            for (lane, weight) in partial_b.iter_mut().zip(column_b) {
+                *lane += weight * value_b;
+            }
+        }
+        block_a.copy_from_slice(&partial_a);
+        block_b.copy_from_slice(&partial_b);
+    }
+    (sum_a, sum_b)
+}
+
+/// One GRU step from the input's projection `ih` and the state's `hh` (PyTorch's equations, gates
+/// r, z, n). Each loop runs over independent lanes, so the compiler vectorises the activations too.
+#[inline(always)]
+fn step(ih: &[f32; GATES], hh: &[f32; GATES], h: &[f32; HIDDEN]) -> [f32; HIDDEN] {
     let (mut reset, mut update, mut next) = ([0.0f32; HIDDEN], [0.0f32; HIDDEN], [0.0f32; HIDDEN]);
     for i in 0..HIDDEN {
         reset[i] = sigmoid(ih[i] + hh[i]);
@@ -162,10 +240,12 @@ fn step(layer: &Layer, ih: &[f32; GATES], h: &[f32; HIDDEN]) -> [f32; HIDDEN] {
     next
 }
 
+#[inline(always)]
 fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + exp(-x))
 }
 
+#[inline(always)]
 fn tanh(x: f32) -> f32 {
     1.0 - 2.0 / (exp(2.0 * x) + 1.0)
 }
@@ -173,12 +253,17 @@ fn tanh(x: f32) -> f32 {
 /// e^x to within 2 ulp (Cephes' `expf`: x = k ln 2 + r, |r| <= ln 2 / 2, e^r by a degree-6
 /// polynomial, 2^k put into the exponent), without branches so that it vectorises where libm's
 /// `expf` is a call per value. Inputs are clamped to where e^x is a normal f32.
+#[inline(always)]
 pub fn exp(x: f32) -> f32 {
     const LOG2_E: f32 = std::f32::consts::LOG2_E;
     // Adding and subtracting 1.5 * 2^23 rounds to the nearest integer in every lane.
     const ROUND: f32 = 12_582_912.0;
     let x = x.clamp(-87.0, 88.0);
-    let k = (x * LOG2_E + ROUND) - ROUND;
+    let shifted = x * LOG2_E + ROUND;
+    let k = shifted - ROUND;
+    // In [2^23, 2^24) one unit is one ulp, so the bits of `shifted` are ROUND's plus k: k as an
+    // integer without a float-to-int cast, which Rust saturates lane by lane, unvectorised.
+    let k_bits = shifted.to_bits().wrapping_sub(ROUND.to_bits());
     let r = x - k * 0.693_359_4 - k * -2.121_944_4e-4;
     let p = 1.987_569_1e-4;
     let p = p * r + 1.398_199_9e-3;
@@ -187,5 +272,5 @@ pub fn exp(x: f32) -> f32 {
     let p = p * r + 1.666_666_5e-1;
     let p = p * r + 0.5;
     let e_r = p * r * r + r + 1.0;
-    e_r * f32::from_bits(((k as i32 + 127) as u32) << 23)
+    e_r * f32::from_bits(k_bits.wrapping_add(127) << 23)
 }

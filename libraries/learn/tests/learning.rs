@@ -216,3 +216,21 @@ fn the_vectorisable_exp_is_within_two_ulp_of_libm_where_the_network_lives() {
     assert!(worst < 2.5e-7, "worst relative error {worst:e} on [-20, 20]");
     assert!(graspflow_learn::fused::exp(-1000.0) > 0.0 && graspflow_learn::fused::exp(1000.0).is_finite());
 }
+
+#[test]
+fn the_wide_and_the_portable_fused_paths_give_the_same_bits_on_the_committed_model() {
+    for arm in [Arm::Left, Arm::Right] {
+        let weights = store::weights_path(&store::default_model_dir().expect("model dir"), arm);
+        let tensors = candle_core::safetensors::load(&weights, &candle_core::Device::Cpu).expect("weights");
+        let fused = FusedGru::from_tensors(&tensors).expect("network");
+        for case in 0..50 {
+            let input: [f32; graspflow_learn::dataset::INPUTS] =
+                std::array::from_fn(|i| ((case * 7 + i * 13) % 50) as f32 / 49.0);
+            let (dispatched, portable) = (fused.forward(&input), fused.forward_portable(&input));
+            let bits = |points: &[[f32; 6]; 20]| {
+                points.as_flattened().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&dispatched), bits(&portable), "{arm:?} input {input:?}");
+        }
+    }
+}
