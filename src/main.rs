@@ -17,6 +17,7 @@ mod replay_cmd;
 mod running;
 mod sim_cmds;
 mod topic;
+mod trace_cmd;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -44,6 +45,7 @@ enum Command {
     Topic(topic::TopicCommand),
     Record(record_cmds::RecordArgs),
     Replay(replay_cmd::ReplayArgs),
+    Trace(trace_cmd::TraceArgs),
     #[command(subcommand)]
     Mcap(record_cmds::McapCommand),
     Collect(learn::CollectArgs),
@@ -111,6 +113,7 @@ fn run(command: Command) -> Result<ExitCode> {
         Command::Topic(command) => command.run()?,
         Command::Record(args) => args.run()?,
         Command::Replay(args) => args.run()?,
+        Command::Trace(args) => args.run()?,
         Command::Mcap(command) => command.run()?,
         Command::Collect(args) => args.run()?,
         Command::Train(args) => args.run()?,

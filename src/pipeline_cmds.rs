@@ -3,6 +3,7 @@
 use crate::args::seconds;
 use crate::builtin::load;
 use anyhow::{bail, Result};
+use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC};
 use graspflow_launch::{Graph, RunOptions, StopReason};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -152,7 +153,11 @@ impl RunArgs {
         }
         let summary = graspflow_launch::run(&graph, &self.options(&graph)?)?;
         print_summary(&graph, &summary);
-        print_reports(&summary.reports, self.json);
+        let stages = StageTable::from_batches(&summary.trace, DEFAULT_END_TOPIC);
+        if stages.frames > 0 {
+            print!("hop trace: {}", stages.render());
+        }
+        print_reports(&summary.reports, &stages, self.json);
         if let StopReason::NodeFailed { id, status } = summary.reason {
             bail!(
                 "node {id} failed ({status}) and may not be restarted again; see {}",
@@ -196,8 +201,9 @@ fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
 }
 
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
-/// when one node wrote one, else an object of reports by node id.
-fn print_reports(reports: &[(String, serde_json::Value)], json: bool) {
+/// when one node wrote one, else an object of reports by node id, with the hop trace's stages
+/// as `latency_stages_ms` when frames were traced.
+fn print_reports(reports: &[(String, serde_json::Value)], stages: &StageTable, json: bool) {
     for (id, report) in reports {
         println!("report of node {id}:");
         match report.as_object() {
@@ -210,8 +216,15 @@ fn print_reports(reports: &[(String, serde_json::Value)], json: bool) {
             [(_, report)] => report.clone(),
             _ => serde_json::Value::Object(reports.iter().cloned().collect()),
         };
-        println!("{line}");
+        println!("{}", with_stages(line, stages));
     }
+}
+
+fn with_stages(mut line: serde_json::Value, stages: &StageTable) -> serde_json::Value {
+    if let (Some(fields), true) = (line.as_object_mut(), stages.frames > 0) {
+        fields.insert("latency_stages_ms".into(), stages.to_json());
+    }
+    line
 }
 
 fn show(value: &serde_json::Value) -> String {

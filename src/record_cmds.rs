@@ -5,6 +5,8 @@ use crate::running::Target;
 use anyhow::{bail, Context as _, Result};
 use graspflow_launch::{Executable, Graph, GraphNode, OnExit, Restart, RestartPolicy};
 use graspflow_recording::{Info, Recording, RecordingWriter};
+use graspflow_schemas::graspflow_msgs::TraceEvents;
+use graspflow_schemas::Message;
 use graspflow_sdk::PortSpec;
 use graspflow_transport::{Backend, Bus, QueuePolicy, TopicConfig};
 use std::collections::BTreeMap;
@@ -154,9 +156,26 @@ fn topic_config(graph: &Graph, topic: &str) -> Option<TopicConfig> {
 /// `graph` with a `recorder` node that records `topics` (all when empty) to `file`.
 pub fn with_recorder(graph: Graph, file: &Path, topics: &[String]) -> Result<Graph> {
     let file = std::path::absolute(file).with_context(|| format!("--record {}", file.display()))?;
+    let graph = with_trace_topic(graph);
     let chosen = chosen_topics(&graph, topics)?;
     let params = serde_json::json!({"output": file, "metadata": metadata(&graph)});
     Ok(with_tap_node(graph, "recorder", params, &chosen))
+}
+
+/// `graph` with the hop trace's topic among its topics (fed from outside: every node sends on
+/// it), when the bus traces, so that a recording of all topics holds it.
+fn with_trace_topic(mut graph: Graph) -> Graph {
+    if graph.bus.trace {
+        let name = graspflow_transport::trace::TRACE_TOPIC.to_string();
+        graph.topics.entry(name.clone()).or_insert_with(|| graspflow_launch::GraphTopic {
+            name,
+            msg_type: TraceEvents::TYPE_NAME.into(),
+            backend: Backend::Zenoh,
+            publisher: None,
+            subscribers: Vec::new(),
+        });
+    }
+    graph
 }
 
 /// `graph` with a node of the built-in `program` (its id the program's name, numbered if

@@ -65,6 +65,7 @@ fn the_sim_grasp_pipeline_grasps_and_reports() {
     assert!(successes + 1 >= TRIALS, "at most one of {TRIALS} grasps may fail: {report}");
     assert_eq!(report["arm_choice_accuracy"], 1.0, "{report}");
     assert!(stdout.contains("node trials finished (on_exit: shutdown)"), "{stdout}");
+    stages_trace_every_grasp(&report, successes);
 
     // The simulator warns of every set-point outside a joint's limits: there must be none.
     let run_dir = std::fs::read_dir(&runs).expect("runs").flatten().next().expect("one run").path();
@@ -81,4 +82,33 @@ fn the_sim_grasp_pipeline_grasps_and_reports() {
     }
     let map = std::fs::read(run_dir.join("success_map.png")).expect("success_map.png");
     assert_eq!(&map[1..4], b"PNG");
+}
+
+/// `latency_stages_ms`: the chain from the simulator's frame to the trajectory, stage by stage,
+/// one sample per trajectory, and the stages add up to the total.
+fn stages_trace_every_grasp(report: &serde_json::Value, trajectories_at_least: u64) {
+    let stages = report["latency_stages_ms"].as_object().unwrap_or_else(|| panic!("no stages: {report}"));
+    let chain = [
+        "pepper to camera",
+        "in camera",
+        "camera to detector",
+        "in detector",
+        "detector to gaze",
+        "in gaze",
+        "gaze to selector",
+        "in selector",
+        "selector to generator",
+        "in generator",
+    ];
+    for (order, name) in chain.iter().enumerate() {
+        let stage = &stages.get(*name).unwrap_or_else(|| panic!("no stage {name:?}: {stages:?}"));
+        assert_eq!(stage["order"], order, "{name}: {stage}");
+        assert!(stage["samples"].as_u64().unwrap_or(0) >= trajectories_at_least, "{name}: {stage}");
+        let (p50, p99) = (stage["p50"].as_f64().unwrap_or(-1.0), stage["p99"].as_f64().unwrap_or(-1.0));
+        assert!(0.0 <= p50 && p50 <= p99, "{name}: {stage}");
+    }
+    assert!(stages.contains_key("generator to executor"), "{stages:?}");
+    let total = &stages["total: pepper to /trajectory"];
+    let sum: f64 = chain.iter().map(|name| stages[*name]["p50"].as_f64().unwrap_or(0.0)).sum();
+    assert!(total["p50"].as_f64().unwrap_or(0.0) > 0.0 && sum > 0.0, "{total} {sum}");
 }

@@ -76,6 +76,8 @@ fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
         "{metadata:?}"
     );
 
+    the_recording_holds_the_hop_trace(&recording, &dir);
+
     let first = replay(&recording, &pipeline, &runs, &["--output", path(&dir.join("replay1.mcap"))]);
     assert_eq!(first["differences"], 0, "{first}");
     assert_eq!(first["timeouts"], 0, "{first}");
@@ -98,6 +100,31 @@ fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
         .sum();
     assert_eq!(decoded as usize, file.messages.len(), "every message decodes elsewhere too: {counts}");
     the_scene_decodes_with_ros2s_own_definitions(&counts);
+}
+
+/// `graspflow trace` reads the run's stages back from the file and draws them; a file without
+/// the trace is an error that names it and the topic.
+fn the_recording_holds_the_hop_trace(recording: &Path, dir: &Path) {
+    let png = dir.join("waterfall.png");
+    let traced = graspflow(&["trace", path(recording), "-o", path(&png), "--json"], "graspflow trace");
+    let stdout = String::from_utf8_lossy(&traced.stdout);
+    assert!(traced.status.success(), "{stdout}{}", String::from_utf8_lossy(&traced.stderr));
+    assert!(stdout.contains("frames traced to /trajectory: 1 "), "{stdout}");
+    let stages: serde_json::Value =
+        serde_json::from_str(stdout.lines().find(|l| l.starts_with('{')).unwrap_or_default()).expect("json");
+    for stage in ["camera to detector", "in detector", "in generator", "total: pepper to /trajectory"] {
+        assert_eq!(stages[stage]["samples"], 1, "{stage}: {stages}");
+    }
+    assert!(std::fs::metadata(&png).is_ok_and(|m| m.len() > 1000), "no waterfall drawn");
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/recordings/grasp_sim_demo.mcap");
+    let untraced = graspflow(&["trace", demo], "graspflow trace");
+    let stderr = String::from_utf8_lossy(&untraced.stderr);
+    assert!(
+        !untraced.status.success()
+            && stderr.contains("grasp_sim_demo.mcap")
+            && stderr.contains("/graspflow/trace"),
+        "{stderr}"
+    );
 }
 
 /// What a viewer needs, decoded by rosbags with ROS 2 Humble's definitions (not the file's).

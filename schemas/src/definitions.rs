@@ -208,6 +208,26 @@ float64 max_tracking_error_rad
 }
 
 /// The `MSG:` sections that follow a type's own text in a `ros2msg` schema.
+macro_rules! trace_events_msg {
+    () => {
+        "\
+# When one node received and published messages stamped with a camera frame (the hop trace).
+# The arrays are parallel: event i is topics[i], stamp_nanos[i], kinds[i], monotonic_nanos[i].
+uint8 RECEIVED=0
+uint8 PUBLISHED=1
+# The node's id.
+string node
+# The host's boot id: monotonic times of one clock compare, others do not.
+string clock_id
+string[] topics
+# The message's header.stamp, nanoseconds since the epoch: the frame it came from.
+int64[] stamp_nanos
+uint8[] kinds
+# CLOCK_MONOTONIC when the node took the message from its queue or published it.
+int64[] monotonic_nanos
+"
+    };
+}
 macro_rules! dependency {
     ($name:literal, $text:expr) => {
         concat!(

@@ -32,6 +32,10 @@ impl Message for MarkerDetection {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+
+    fn trace_stamp(&self) -> Option<i64> {
+        Some(self.header.stamp.as_nanos() as i64)
+    }
 }
 
 /// The arm chosen for a detection, with the features {Cx, Cy, Hp, Hy} it was chosen from.
@@ -55,6 +59,10 @@ impl Message for ArmChoice {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+
+    fn trace_stamp(&self) -> Option<i64> {
+        Some(self.header.stamp.as_nanos() as i64)
+    }
 }
 
 /// "Grasp now": the robot finds the cube itself; nothing here says where it is.
@@ -182,6 +190,10 @@ impl Message for TrajectoryTiming {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+
+    fn trace_stamp(&self) -> Option<i64> {
+        Some(self.header.stamp.as_nanos() as i64)
+    }
 }
 
 /// The executor's states for [`ExecutionStatus::state`].
@@ -209,4 +221,29 @@ impl Message for ExecutionStatus {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+}
+
+/// [`TraceEvents::kinds`]: the node took the message from its queue.
+pub const TRACE_RECEIVED: u8 = 0;
+/// [`TraceEvents::kinds`]: the node published the message.
+pub const TRACE_PUBLISHED: u8 = 1;
+
+/// A batch of one node's hop-trace events, parallel arrays (one entry per event).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TraceEvents {
+    pub node: String,
+    /// The host's boot id: monotonic times with the same one compare.
+    pub clock_id: String,
+    pub topics: Vec<String>,
+    /// The message's header stamp, nanoseconds since the epoch.
+    pub stamp_nanos: Vec<i64>,
+    /// [`TRACE_RECEIVED`] or [`TRACE_PUBLISHED`].
+    pub kinds: Vec<u8>,
+    /// CLOCK_MONOTONIC at the event.
+    pub monotonic_nanos: Vec<i64>,
+}
+
+impl Message for TraceEvents {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/TraceEvents";
+    const DEFINITION: &'static str = trace_events_msg!();
 }

@@ -42,6 +42,13 @@ pub trait Message:
         type_hash(Self::TYPE_NAME, Self::DEFINITION)
     }
 
+    /// The stamp of the camera frame this message came from, nanoseconds since the epoch, for
+    /// the types that carry one along the grasp chain (frame, detection, choice, trajectory): the
+    /// hop trace follows a frame from node to node by it. `None` for the others.
+    fn trace_stamp(&self) -> Option<i64> {
+        None
+    }
+
     fn encode(&self) -> Result<Vec<u8>, EncodeError> {
         encode(self, Self::TYPE_NAME)
     }

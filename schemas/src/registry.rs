@@ -33,7 +33,7 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 18] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 19] = type_infos![
     std_msgs::Header,
     std_msgs::Bool,
     sensor_msgs::Image,
@@ -52,6 +52,7 @@ pub static ALL_TYPES: [TypeInfo; 18] = type_infos![
     sensor_msgs::CameraInfo,
     visualization_msgs::Marker,
     foxglove_msgs::ImageAnnotations,
+    graspflow_msgs::TraceEvents,
 ];
 
 /// The type with this ROS 2 name (`sensor_msgs/msg/Image`).
@@ -139,6 +140,10 @@ macro_rules! with_message_type {
             }
             "foxglove_msgs/msg/ImageAnnotations" => {
                 type $T = $crate::foxglove_msgs::ImageAnnotations;
+                $body
+            }
+            "graspflow_msgs/msg/TraceEvents" => {
+                type $T = $crate::graspflow_msgs::TraceEvents;
                 $body
             }
             _ => $unknown,

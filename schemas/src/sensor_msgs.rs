@@ -34,6 +34,10 @@ impl Message for Image {
         dependency!("std_msgs/Header", header_msg!()),
         dependency!("builtin_interfaces/Time", time_msg!()),
     );
+
+    fn trace_stamp(&self) -> Option<i64> {
+        Some(self.header.stamp.as_nanos() as i64)
+    }
 }
 
 /// ROS 2 `sensor_msgs/msg/JointState`: positions in radians, velocities in rad/s.

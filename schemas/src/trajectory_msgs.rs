@@ -32,4 +32,8 @@ impl Message for JointTrajectory {
         dependency!("trajectory_msgs/JointTrajectoryPoint", joint_trajectory_point_msg!()),
         dependency!("builtin_interfaces/Duration", duration_msg!()),
     );
+
+    fn trace_stamp(&self) -> Option<i64> {
+        Some(self.header.stamp.as_nanos() as i64)
+    }
 }

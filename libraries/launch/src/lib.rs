@@ -16,6 +16,7 @@ pub mod raw;
 pub mod registry;
 mod rendezvous;
 mod supervise;
+pub mod trace;
 mod validate;
 
 pub use diagnostic::{Diagnostic, PipelineError};

@@ -7,7 +7,8 @@ use crate::process::{spawn, NodeProcess};
 use crate::raw::{OnExit, RestartPolicy};
 use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, RunningPipeline};
 use crate::rendezvous::{node_bus, start_router};
-
+use crate::trace::TraceCollector;
+use graspflow_schemas::graspflow_msgs::TraceEvents;
 use nix::sys::signal::Signal;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -17,6 +18,9 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 const TICK: Duration = Duration::from_millis(20);
+
+/// After the nodes stopped, how long the launcher waits for a last trace batch that is late.
+const TRACE_QUIET: Duration = Duration::from_millis(300);
 
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -74,6 +78,8 @@ pub struct RunSummary {
     pub reports: Vec<(String, serde_json::Value)>,
     pub run_dir: PathBuf,
     pub stale_iceoryx2_nodes_removed: u64,
+    /// The nodes' hop-trace batches ([`crate::trace`]), empty when `bus.trace` is off.
+    pub trace: Vec<TraceEvents>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -122,6 +128,7 @@ pub fn run_until(
     let mut nodes = prepare(graph, options, router.endpoints())?;
     let mut registration =
         Registration::create(&options.registry, entry(graph, options, router.endpoints()))?;
+    let mut trace = graph.bus.trace.then(|| TraceCollector::start(&graph.bus, router.endpoints())).flatten();
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -132,12 +139,18 @@ pub fn run_until(
             break reason;
         }
         refresh(&mut registration, &nodes);
+        if let Some(trace) = trace.as_mut() {
+            trace.take_waiting();
+        }
         std::thread::sleep(TICK);
     };
     if reason == StopReason::SourcesFinished {
         linger(&mut nodes, options, width, &stop)?;
     }
     shutdown(&mut nodes, options.grace);
+    if let Some(trace) = trace.as_mut() {
+        trace.drain(TRACE_QUIET);
+    }
     drop(registration);
     let removed = graspflow_transport::cleanup_dead_nodes();
     Ok(RunSummary {
@@ -146,6 +159,7 @@ pub fn run_until(
         reports: reports(&nodes, &options.run_dir),
         run_dir: options.run_dir.clone(),
         stale_iceoryx2_nodes_removed: removed,
+        trace: trace.map(TraceCollector::into_batches).unwrap_or_default(),
     })
 }
 

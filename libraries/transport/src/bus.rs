@@ -7,10 +7,12 @@ use crate::iceoryx_link::{self, IoxNode, IoxPublisher, IoxSubscriber};
 use crate::inbox::Inbox;
 use crate::publisher::{PubLink, Publisher, RawPublisher};
 use crate::subscriber::{RawSubscriber, SubLink, Subscriber};
+use crate::trace::{TraceSender, Tracer, TRACE_TOPIC};
 use crate::wire::new_publisher_id;
 use crate::zenoh_link::{self, Session};
+use graspflow_schemas::graspflow_msgs::TraceEvents;
 use graspflow_schemas::Message;
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 use std::time::Duration;
 
 /// The publishers and subscribers of one process, over zenoh and iceoryx2.
@@ -19,6 +21,8 @@ pub struct Bus {
     config: BusConfig,
     zenoh: Mutex<Option<Session>>,
     iceoryx2: Mutex<Option<Arc<IoxNode>>>,
+    /// Started with the first typed port, unless `config.trace` is off.
+    trace: OnceLock<Option<TraceSender>>,
 }
 
 impl std::fmt::Debug for Bus {
@@ -33,7 +37,8 @@ impl std::fmt::Debug for Bus {
 impl Bus {
     /// `node_name` names this process on iceoryx2 (letters, digits, `_` and `-`).
     pub fn new(node_name: impl Into<String>, config: BusConfig) -> Self {
-        Self { node_name: node_name.into(), config, zenoh: Mutex::new(None), iceoryx2: Mutex::new(None) }
+        let (zenoh, iceoryx2, trace) = (Mutex::new(None), Mutex::new(None), OnceLock::new());
+        Self { node_name: node_name.into(), config, zenoh, iceoryx2, trace }
     }
 
     pub fn config(&self) -> &BusConfig {
@@ -61,7 +66,28 @@ impl Bus {
     }
 
     pub fn publisher<T: Message>(&self, topic: &TopicConfig) -> Result<Publisher<T>, PublisherCreateError> {
-        self.raw_publisher(topic, T::type_hash()).map(Publisher::new)
+        let raw = self.raw_publisher(topic, T::type_hash())?;
+        Ok(Publisher::new(raw, self.tracer()))
+    }
+
+    /// The hop trace of this process's typed ports ([`crate::trace`]), started on first use;
+    /// `None` when the configuration turns it off or its topic cannot be opened (logged once).
+    fn tracer(&self) -> Option<Arc<Tracer>> {
+        if !self.config.trace {
+            return None;
+        }
+        self.trace.get_or_init(|| self.start_trace()).as_ref().map(TraceSender::tracer)
+    }
+
+    fn start_trace(&self) -> Option<TraceSender> {
+        let topic = TopicConfig::new(TRACE_TOPIC, Backend::Zenoh);
+        let started = self
+            .raw_publisher(&topic, TraceEvents::type_hash())
+            .map_err(|err| err.to_string())
+            .and_then(|raw| {
+                TraceSender::start(&self.node_name, Publisher::new(raw, None)).map_err(|err| err.to_string())
+            });
+        started.map_err(|err| tracing::warn!("no hop trace from this process: {err}")).ok()
     }
 
     /// A publisher of payloads already encoded as the type whose hash is `type_hash`.
@@ -97,7 +123,8 @@ impl Bus {
         topic: &TopicConfig,
         policy: QueuePolicy,
     ) -> Result<Subscriber<T>, SubscriberCreateError> {
-        self.raw_subscriber(topic, policy).map(Subscriber::new)
+        let raw = self.raw_subscriber(topic, policy)?;
+        Ok(Subscriber::new(raw, self.tracer()))
     }
 
     /// A subscriber that hands out samples with their wire headers, whatever their type.

@@ -32,6 +32,9 @@ pub struct BusConfig {
     pub prefix: String,
     pub zenoh: ZenohConfig,
     pub iceoryx2: Iceoryx2Config,
+    /// Whether nodes send the hop trace (when each took and published a frame's messages) on
+    /// `/graspflow/trace`, for `run --json`'s `latency_stages_ms` and `graspflow trace`.
+    pub trace: bool,
 }
 
 impl Default for BusConfig {
@@ -40,6 +43,7 @@ impl Default for BusConfig {
             prefix: "graspflow".into(),
             zenoh: ZenohConfig::default(),
             iceoryx2: Iceoryx2Config::default(),
+            trace: true,
         }
     }
 }

@@ -22,6 +22,7 @@ mod inbox;
 mod publisher;
 mod stats;
 mod subscriber;
+pub mod trace;
 // The iceoryx2 derive for the shared-memory user header expands to an `unsafe impl`.
 #[allow(unsafe_code)]
 mod wire;

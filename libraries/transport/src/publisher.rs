@@ -3,12 +3,15 @@
 use crate::config::{Backend, TopicConfig};
 use crate::error::PublishError;
 use crate::iceoryx_link::IoxPublisher;
+use crate::trace::{monotonic_nanos, Tracer};
 use crate::wire::WireHeader;
 use crate::zenoh_link::{self, ZenohPublisher};
+use graspflow_schemas::graspflow_msgs::TRACE_PUBLISHED;
 use graspflow_schemas::Message;
 use std::io::Write;
 use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 #[derive(Debug)]
 pub(crate) enum PubLink {
@@ -118,16 +121,26 @@ impl RawPublisher {
 #[derive(Debug)]
 pub struct Publisher<T> {
     raw: RawPublisher,
+    tracer: Option<Arc<Tracer>>,
     _type: PhantomData<fn(&T)>,
 }
 
 impl<T: Message> Publisher<T> {
-    pub(crate) fn new(raw: RawPublisher) -> Self {
-        Self { raw, _type: PhantomData }
+    pub(crate) fn new(raw: RawPublisher, tracer: Option<Arc<Tracer>>) -> Self {
+        Self { raw, tracer, _type: PhantomData }
     }
 
-    /// Encodes `message`; on iceoryx2 straight into shared memory.
+    /// Encodes `message`; on iceoryx2 straight into shared memory. Noted in the hop trace, at
+    /// the moment it was handed to the transport, once it is sent.
     pub fn publish(&self, message: &T) -> Result<(), PublishError> {
+        let Some(tracer) = &self.tracer else { return self.send(message) };
+        let handed_nanos = monotonic_nanos();
+        self.send(message)?;
+        tracer.note(&self.raw.topic.name, message, TRACE_PUBLISHED, handed_nanos);
+        Ok(())
+    }
+
+    fn send(&self, message: &T) -> Result<(), PublishError> {
         let encode_error = |cause| PublishError::Encode {
             topic: self.raw.topic.name.clone(),
             backend: self.raw.backend(),

@@ -5,8 +5,10 @@ use crate::error::ReceiveError;
 use crate::iceoryx_link::{IoxSample, IoxSubscriber};
 use crate::inbox::{Delivery, Inbox};
 use crate::stats::{Counters, SubscriberStats};
+use crate::trace::{monotonic_nanos, Tracer};
 use crate::wire::WireHeader;
 use crate::zenoh_link::ZenohSubscriber;
+use graspflow_schemas::graspflow_msgs::TRACE_RECEIVED;
 use graspflow_schemas::Message;
 use std::collections::HashMap;
 use std::marker::PhantomData;
@@ -227,12 +229,13 @@ fn decode<T: Message>(header: &WireHeader, payload: &[u8]) -> Decoded<T> {
 #[derive(Debug)]
 pub struct Subscriber<T> {
     raw: RawSubscriber,
+    tracer: Option<Arc<Tracer>>,
     _type: PhantomData<fn() -> T>,
 }
 
 impl<T: Message> Subscriber<T> {
-    pub(crate) fn new(raw: RawSubscriber) -> Self {
-        Self { raw, _type: PhantomData }
+    pub(crate) fn new(raw: RawSubscriber, tracer: Option<Arc<Tracer>>) -> Self {
+        Self { raw, tracer, _type: PhantomData }
     }
 
     /// The next message, waiting up to `timeout`; `Ok(None)` when none came. A bad sample is
@@ -250,7 +253,12 @@ impl<T: Message> Subscriber<T> {
     fn admit(&self, outcome: Decoded<T>) -> Result<T, ReceiveError> {
         let (topic, backend) = (self.raw.topic.name.clone(), self.raw.backend());
         match outcome {
-            Decoded::Message(message) => Ok(message),
+            Decoded::Message(message) => {
+                if let Some(tracer) = &self.tracer {
+                    tracer.note(&self.raw.topic.name, &message, TRACE_RECEIVED, monotonic_nanos());
+                }
+                Ok(message)
+            }
             Decoded::WrongType(got) => {
                 self.raw.count_wrong_type();
                 Err(ReceiveError::WrongType { topic, backend, expected: T::TYPE_NAME, got })

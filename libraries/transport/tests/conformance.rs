@@ -61,7 +61,12 @@ fn pair(variant: Variant) -> Pair {
         Variant::ZenohPeersViaRouter => return peers_via_router(),
         Variant::Iceoryx2 => (Backend::Iceoryx2, String::new()),
     };
-    let config = |zenoh| BusConfig { prefix: prefix.clone(), zenoh, iceoryx2: Iceoryx2Config::default() };
+    let config = |zenoh| BusConfig {
+        prefix: prefix.clone(),
+        zenoh,
+        iceoryx2: Iceoryx2Config::default(),
+        ..BusConfig::default()
+    };
     let a = Bus::new(unique("a"), config(isolated_zenoh(vec![endpoint.clone()], vec![])));
     let b = Bus::new(unique("b"), config(isolated_zenoh(vec![], vec![endpoint])));
     Pair { a, b, topic: TopicConfig::new("/conformance/topic", backend), _router: None }
@@ -77,7 +82,12 @@ fn peers_via_router() -> Pair {
         let zenoh = isolated_zenoh(vec!["tcp/127.0.0.1:0".into()], vec![rendezvous.clone()]);
         Bus::new(
             unique(name),
-            BusConfig { prefix: prefix.clone(), zenoh, iceoryx2: Iceoryx2Config::default() },
+            BusConfig {
+                prefix: prefix.clone(),
+                zenoh,
+                iceoryx2: Iceoryx2Config::default(),
+                ..BusConfig::default()
+            },
         )
     };
     let (a, b) = (bus("a"), bus("b"));

@@ -49,11 +49,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     tracing::info!(model = %model.display(), duration_secs, "GRUs loaded");
     let mut projected = 0u64;
     while !ctx.should_stop() {
+        // Taken in while waiting too, so that a choice never waits behind a queue of them.
+        take_states(&mut joint_states, &mut generator);
         let Some(choice) = receive(&mut choices, WAIT) else { continue };
-        // The states that came while waiting too: the frame's may be among them.
-        while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
-            generator.on_joint_state(state);
-        }
+        // The states that came while waiting: the frame's may be among them.
+        take_states(&mut joint_states, &mut generator);
         let generated = match generator.generate(&choice) {
             Ok(generated) => generated,
             Err(err) => {
@@ -86,4 +86,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
 
 fn secs_since(stamp: &Time) -> f64 {
     (Time::now().as_nanos() as f64 - stamp.as_nanos() as f64) * 1e-9
+}
+
+/// Every joint state waiting, into the generator.
+fn take_states(joint_states: &mut graspflow_transport::Subscriber<JointState>, generator: &mut Generator) {
+    while let Some(state) = receive(joint_states, Duration::ZERO) {
+        generator.on_joint_state(state);
+    }
 }

@@ -40,11 +40,11 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let mut selector = selector(ctx)?;
     let (mut chosen, mut skipped) = (0u64, 0u64);
     while !ctx.should_stop() {
+        // Taken in while waiting too, so that a detection never waits behind a queue of them.
+        take_states(&mut joint_states, &mut selector);
         let Some(detection) = receive(&mut detections, WAIT) else { continue };
-        // The states that came while waiting too: the frame's may be among them.
-        while let Some(state) = receive(&mut joint_states, Duration::ZERO) {
-            selector.on_joint_state(&state);
-        }
+        // The states that came while waiting: the frame's may be among them.
+        take_states(&mut joint_states, &mut selector);
         match selector.on_detection(&detection) {
             Ok(choice) => {
                 chosen += 1;
@@ -75,4 +75,11 @@ fn selector(ctx: &Context) -> Result<Selector, NodeError> {
     };
     tracing::info!(model = %model.display(), c = svm.config.c, gamma = svm.config.gamma, "SVM loaded");
     Ok(Selector::new(svm, config))
+}
+
+/// Every joint state waiting, into the selector.
+fn take_states(joint_states: &mut graspflow_transport::Subscriber<JointState>, selector: &mut Selector) {
+    while let Some(state) = receive(joint_states, Duration::ZERO) {
+        selector.on_joint_state(&state);
+    }
 }
