@@ -75,7 +75,7 @@ fn a_chain_is_walked_back_from_its_end_by_the_frames_stamp() {
     let json = table.to_json();
     assert_eq!(json["in generator"]["order"], 3);
     assert_eq!(json["in generator"]["samples"], 2);
-    assert!((json["generator to executor"]["p99"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    assert!((json["generator to executor"]["p99"].as_f64().expect("p99") - 1.0).abs() < 1e-9);
     assert!(table.render().contains("frames traced to /trajectory: 2"));
 }
 
