@@ -109,7 +109,25 @@ fn main() -> Result<()> {
     report_row("  with node_links: router", &router, "latency");
     report_row("pipeline: GRU inference alone", &direct, "inference");
     println!("({trials} grasp trials each: {} and {} successes)", direct["successes"], router["successes"]);
+    println!();
+    stage_table(&direct, &router);
     Ok(())
+}
+
+/// The hop trace's stages (`latency_stages_ms`) of both runs, side by side, in chain order.
+fn stage_table(direct: &serde_json::Value, router: &serde_json::Value) {
+    let empty = serde_json::Map::new();
+    let stages = direct["latency_stages_ms"].as_object().unwrap_or(&empty);
+    let mut names: Vec<&String> = stages.keys().collect();
+    names.sort_by_key(|name| stages[*name]["order"].as_u64().unwrap_or(u64::MAX));
+    println!("| stage (hop trace)              | direct p50 | direct p99 | router p50 | router p99 |");
+    println!("|--------------------------------|-----------:|-----------:|-----------:|-----------:|");
+    for name in names {
+        let at =
+            |run: &serde_json::Value, q: &str| run["latency_stages_ms"][name][q].as_f64().unwrap_or(f64::NAN);
+        let (a, b, c, d) = (at(direct, "p50"), at(direct, "p99"), at(router, "p50"), at(router, "p99"));
+        println!("| {name:<30} | {a:>10.3} | {b:>10.3} | {c:>10.3} | {d:>10.3} |");
+    }
 }
 
 /// One row from a run's report: `{what}_p50_ms` and `{what}_p99_ms`.

@@ -133,6 +133,14 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             image_width: 320,
             image_height: 240,
         }))?,
+        one(TraceEvents {
+            node: "detector".into(),
+            clock_id: "5f0c3c1e-9d7a-4c43-8a51-2b1f6f0e1a90".into(),
+            topics: vec!["/camera/image".into(), "/marker".into()],
+            stamp_nanos: vec![1_765_000_000_000_000_000; 2],
+            kinds: vec![TRACE_RECEIVED, TRACE_PUBLISHED],
+            monotonic_nanos: vec![81_000_000_000, 81_000_076_000],
+        })?,
     ])
 }
 

@@ -205,6 +205,7 @@ pub fn with_tap_node(mut graph: Graph, program: &str, params: serde_json::Value,
         restart: Restart { policy: RestartPolicy::Never, max_restarts: 0, backoff: Duration::from_secs(1) },
         host: None,
         on_exit: OnExit::Continue,
+        starts_first: true,
     };
     for name in topics {
         if let Some(topic) = graph.topics.get_mut(name) {

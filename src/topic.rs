@@ -148,16 +148,27 @@ fn list_one(found: &Found) -> Result<()> {
     if topics.is_empty() {
         println!("no topics under prefix {:?} yet (is the graph still starting?)", found.prefix);
     }
+    let declared = declared_types(found);
     for t in topics {
         let publishers = t.publishers.map_or("-".to_string(), |n| n.to_string());
+        let msg_type = t.msg_type.as_deref().or_else(|| declared.get(&t.topic).map(String::as_str));
         println!(
             "{:<32} {:<40} {:<9} publishers: {publishers}",
             t.topic,
-            t.msg_type.as_deref().unwrap_or("(from samples)"),
+            msg_type.unwrap_or("(from samples)"),
             t.backend
         );
     }
     Ok(())
+}
+
+/// The types the running pipeline's file declares, by topic: iceoryx2 services carry none.
+fn declared_types(found: &Found) -> std::collections::BTreeMap<String, String> {
+    let Some(running) = &found.running else { return Default::default() };
+    let Ok(graph) = crate::builtin::load(&running.file, &running.overrides) else {
+        return Default::default();
+    };
+    graph.topics.into_iter().map(|(name, topic)| (name, topic.msg_type)).collect()
 }
 
 /// Calls `each` for every sample until `count` samples, `duration`, or Ctrl-C.

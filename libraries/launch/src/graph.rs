@@ -45,6 +45,9 @@ pub struct GraphNode {
     pub restart: Restart,
     pub host: Option<String>,
     pub on_exit: OnExit,
+    /// Started before the others, which wait until it says it is subscribed (`Context::ready`)
+    /// or [`crate::READY_PATIENCE`] passed: the recorder and viewer that `run` adds.
+    pub starts_first: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +91,7 @@ impl GraphNode {
             bus: bus.clone(),
             launched: false,
             report: None,
+            ready: None,
         }
     }
 

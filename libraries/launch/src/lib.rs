@@ -8,6 +8,7 @@
 //! `external`), type mismatches between publisher and subscriber, and bad values (negative
 //! backoff, unknown backend, a queue of 0).
 
+pub mod backend;
 mod diagnostic;
 mod graph;
 mod overrides;
@@ -27,6 +28,9 @@ pub use rendezvous::free_local_endpoint;
 pub use supervise::{run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason};
 
 use graspflow_sdk::ProgramInfo;
+
+/// How long the launcher waits for a `starts_first` node to say it is subscribed.
+pub const READY_PATIENCE: std::time::Duration = std::time::Duration::from_secs(10);
 use std::path::Path;
 
 /// Reads and validates a pipeline file, with `overrides` (`node.param=value`) applied.

@@ -1,7 +1,8 @@
 //! Stage one: the pipeline file as written. Every name a validation error may point at keeps
 //! its line and column (`Spanned`); unknown keys are rejected by the parser itself.
 
-use graspflow_transport::{Backend, BusConfig};
+use crate::backend::TopicBackend;
+use graspflow_transport::BusConfig;
 use schemars::JsonSchema;
 use serde::Deserialize;
 use serde_saphyr::Spanned;
@@ -16,7 +17,7 @@ pub struct RawPipeline {
     /// zenoh settings (mode, endpoints, scouting), the key prefix, iceoryx2 capacities.
     #[serde(default)]
     pub bus: BusConfig,
-    /// Per-topic transport settings; topics not listed go over zenoh.
+    /// Per-topic transport settings; topics not listed are `backend: auto`.
     #[serde(default)]
     pub topics: BTreeMap<String, RawTopic>,
     pub nodes: Vec<RawNode>,
@@ -25,8 +26,10 @@ pub struct RawPipeline {
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawTopic {
+    /// zenoh, iceoryx2, or auto (the default): iceoryx2 when the publisher is a node of the
+    /// graph and every subscriber runs on its host, zenoh otherwise.
     #[serde(default)]
-    pub backend: Backend,
+    pub backend: TopicBackend,
     /// Largest payload accepted on this topic, bytes.
     pub max_payload_bytes: Option<usize>,
 }

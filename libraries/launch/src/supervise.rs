@@ -132,6 +132,9 @@ pub fn run_until(
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
+        if supervised.node.starts_first {
+            wait_ready(supervised, &options.run_dir);
+        }
     }
     let deadline = options.duration.map(|d| Instant::now() + d);
     let reason = loop {
@@ -242,6 +245,7 @@ fn prepare<'g>(
             let mut spec = node.spec(&bus);
             spec.launched = true;
             spec.report = Some(report_path(dir, &node.id));
+            spec.ready = node.starts_first.then(|| ready_path(dir, &node.id));
             let text = serde_json::to_vec_pretty(&spec).unwrap_or_default();
             std::fs::write(&spec_path, text).map_err(io_error(&spec_path))?;
             let log_path = dir.join(format!("{}.log", node.id));
@@ -378,6 +382,23 @@ fn still_running(s: &mut Supervised) -> bool {
             false
         }
         None => true,
+    }
+}
+
+fn ready_path(run_dir: &Path, id: &str) -> PathBuf {
+    run_dir.join(format!("{id}.ready"))
+}
+
+/// Waits until the node marked itself ready, exited, or [`crate::READY_PATIENCE`] passed.
+fn wait_ready(s: &mut Supervised, run_dir: &Path) {
+    let (mark, deadline) = (ready_path(run_dir, &s.node.id), Instant::now() + crate::READY_PATIENCE);
+    while !mark.exists() {
+        let exited = s.process.as_mut().is_some_and(|p| p.try_wait().is_some());
+        if exited || Instant::now() >= deadline {
+            tracing::warn!(node = %s.node.id, "starting the others before it said it was subscribed");
+            return;
+        }
+        std::thread::sleep(TICK);
     }
 }
 

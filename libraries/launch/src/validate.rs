@@ -25,7 +25,8 @@ pub fn validate(raw: &RawPipeline, file: &Path, catalog: &[ProgramInfo]) -> Resu
     let mut checker = Checker { catalog, dir, diagnostics: Vec::new() };
     checker.unique_ids(&raw.nodes);
     let mut nodes: Vec<GraphNode> = raw.nodes.iter().filter_map(|node| checker.node(node, raw)).collect();
-    let topics = checker.topics(raw, &mut nodes);
+    let mut topics = checker.topics(raw, &mut nodes);
+    crate::backend::resolve(raw, &mut nodes, &mut topics);
     if checker.diagnostics.is_empty() {
         let name = raw.name.clone().unwrap_or_else(|| file_stem(file));
         Ok(Graph { name, file: file.to_path_buf(), bus: raw.bus.clone(), nodes, topics })
@@ -80,6 +81,7 @@ impl Checker<'_> {
             restart,
             host: node.host.clone(),
             on_exit: node.on_exit,
+            starts_first: false,
         })
     }
 
@@ -191,8 +193,8 @@ impl Checker<'_> {
         };
         let msg_type = self.port_type(id, name, port, fixed_type)?;
         let topic = raw.topics.get(&port.topic.value);
-        let mut spec =
-            PortSpec::new(port.topic.value.clone(), msg_type, topic.map(|t| t.backend).unwrap_or_default());
+        let backend = crate::backend::written(raw, &port.topic.value).provisional();
+        let mut spec = PortSpec::new(port.topic.value.clone(), msg_type, backend);
         spec.max_payload_bytes =
             topic.and_then(|t| t.max_payload_bytes).unwrap_or_else(default_max_payload_bytes);
         spec.queue = self.queue(id, name, port)?;

@@ -110,6 +110,16 @@ impl Context {
         }
     }
 
+    /// Tells the launcher this node is subscribed to its inputs, so that it may start the rest
+    /// of the graph (a recorder then misses none of the first messages); a no-op without one.
+    pub fn ready(&self) -> Result<(), NodeError> {
+        let Some(path) = &self.spec.ready else { return Ok(()) };
+        std::fs::write(path, b"").map_err(|err| NodeError::Failed {
+            node: self.spec.id.clone(),
+            message: format!("cannot write the ready mark {}: {err}", path.display()),
+        })
+    }
+
     /// Whether the pipeline wired the input `name`; nodes with optional inputs ask first.
     pub fn has_input(&self, name: &str) -> bool {
         self.spec.inputs.contains_key(name)

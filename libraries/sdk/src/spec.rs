@@ -27,6 +27,10 @@ pub struct NodeSpec {
     /// the launcher.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub report: Option<std::path::PathBuf>,
+    /// Where the node marks that it is subscribed ([`crate::Context::ready`]); set by the
+    /// launcher for nodes it waits for before starting the others (a recorder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ready: Option<std::path::PathBuf>,
 }
 
 /// One end of a topic: its name, message type, backend, and (for inputs) the queue policy.

@@ -106,13 +106,26 @@ impl Bus {
             Backend::Zenoh => {
                 let session = self.zenoh().map_err(start)?;
                 let publisher = zenoh_link::publisher(&session, &address).map_err(port)?;
-                let key = discovery::token_key(&self.config.prefix, &topic.name, type_hash, publisher_id);
+                let key = discovery::token_key(
+                    &self.config.prefix,
+                    &topic.name,
+                    type_hash,
+                    topic.backend,
+                    publisher_id,
+                );
                 PubLink::Zenoh { publisher, _token: discovery::declare(&session, key).map_err(port)? }
             }
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
-                let publisher = IoxPublisher::create(&node, &address, &self.config.iceoryx2);
-                PubLink::Iceoryx2(Box::new(publisher.map_err(port)?))
+                let publisher = IoxPublisher::create(&node, &address, &self.config.iceoryx2).map_err(port)?;
+                let key = discovery::token_key(
+                    &self.config.prefix,
+                    &topic.name,
+                    type_hash,
+                    topic.backend,
+                    publisher_id,
+                );
+                PubLink::Iceoryx2 { publisher: Box::new(publisher), _token: self.announce(key) }
             }
         };
         Ok(RawPublisher::new(topic.clone(), type_hash, publisher_id, link))
@@ -164,13 +177,26 @@ impl Bus {
         Ok(RawSubscriber::new(topic.clone(), policy, link))
     }
 
-    /// The topics under this bus's prefix: zenoh ones with a live publisher (asked of the
-    /// network for up to `timeout`), and this host's iceoryx2 services.
+    /// An iceoryx2 publisher's token on zenoh, so that listings know its type. Best effort:
+    /// shared memory works without zenoh, so a session that cannot open only costs the token.
+    fn announce(&self, key: String) -> Option<zenoh::liveliness::LivelinessToken> {
+        let token =
+            self.zenoh().map_err(|err| err.to_string()).and_then(|session| discovery::declare(&session, key));
+        token.map_err(|err| tracing::debug!("no topic token: {err}")).ok()
+    }
+
+    /// The topics under this bus's prefix: those with a live publisher (their tokens, asked of
+    /// the network for up to `timeout`), and this host's iceoryx2 services that no token names.
     pub fn list_topics(&self, timeout: Duration) -> Result<Vec<TopicListing>, BackendStartError> {
         let session = self.zenoh()?;
         let mut topics = discovery::zenoh_topics(&session, &self.config.prefix, timeout)
             .map_err(|reason| BackendStartError { backend: Backend::Zenoh, reason })?;
-        topics.extend(discovery::iceoryx2_topics(&self.config.prefix));
+        let announced = |name: &str| topics.iter().any(|t| t.topic == name && t.backend == Backend::Iceoryx2);
+        let unannounced: Vec<TopicListing> = discovery::iceoryx2_topics(&self.config.prefix)
+            .into_iter()
+            .filter(|t| !announced(&t.topic))
+            .collect();
+        topics.extend(unannounced);
         Ok(topics)
     }
 }

@@ -1,6 +1,7 @@
-//! Which topics live on the bus: zenoh publishers announce themselves with a liveliness token
-//! (`graspflow-topics/<prefix>/<topic>/<type>/<publisher id>`, `/` escaped as `%2F`); iceoryx2
-//! services are listed from shared memory.
+//! Which topics live on the bus: publishers announce themselves with a zenoh liveliness token
+//! (`graspflow-topics/<prefix>/<topic>/<type>/<backend>/<publisher id>`, `/` escaped as `%2F`),
+//! iceoryx2 ones too, so that a listing knows their types; iceoryx2 services without a token
+//! are listed from shared memory.
 
 use crate::config::Backend;
 use crate::iceoryx_link;
@@ -16,9 +17,9 @@ const ROOT: &str = "graspflow-topics";
 pub struct TopicListing {
     pub topic: String,
     pub backend: Backend,
-    /// Known for zenoh topics; iceoryx2 topics tell their type with their samples.
+    /// Known from the publishers' tokens; otherwise the samples tell it.
     pub msg_type: Option<String>,
-    /// Live zenoh publishers; `None` for iceoryx2.
+    /// Live publishers with a token; `None` for an iceoryx2 service seen in shared memory alone.
     pub publishers: Option<usize>,
 }
 
@@ -30,9 +31,16 @@ fn unescape(text: &str) -> String {
     text.replace("%2F", "/").replace("%25", "%")
 }
 
-pub(crate) fn token_key(prefix: &str, topic: &str, type_hash: u64, publisher_id: u64) -> String {
+pub(crate) fn token_key(
+    prefix: &str,
+    topic: &str,
+    type_hash: u64,
+    backend: Backend,
+    publisher_id: u64,
+) -> String {
     let type_name = graspflow_schemas::type_info_by_hash(type_hash).map_or("unknown", |t| t.name);
-    format!("{ROOT}/{}/{}/{}/{publisher_id:016x}", escape(prefix), escape(topic), escape(type_name))
+    let (prefix, topic, type_name) = (escape(prefix), escape(topic), escape(type_name));
+    format!("{ROOT}/{prefix}/{topic}/{type_name}/{backend}/{publisher_id:016x}")
 }
 
 pub(crate) fn declare(session: &Session, key: String) -> Result<zenoh::liveliness::LivelinessToken, String> {
@@ -47,17 +55,18 @@ pub(crate) fn zenoh_topics(
 ) -> Result<Vec<TopicListing>, String> {
     let query = format!("{ROOT}/{}/**", escape(prefix));
     let replies = session.liveliness().get(query).timeout(timeout).wait().map_err(|err| err.to_string())?;
-    let mut found: BTreeMap<(String, String), usize> = BTreeMap::new();
+    let mut found: BTreeMap<(String, String, Backend), usize> = BTreeMap::new();
     while let Ok(reply) = replies.recv() {
         let Ok(sample) = reply.result() else { continue };
         let parts: Vec<&str> = sample.key_expr().as_str().split('/').collect();
-        if let [_, _, topic, msg_type, _] = parts[..] {
-            *found.entry((unescape(topic), unescape(msg_type))).or_default() += 1;
+        if let [_, _, topic, msg_type, backend, _] = parts[..] {
+            let backend = if backend == "iceoryx2" { Backend::Iceoryx2 } else { Backend::Zenoh };
+            *found.entry((unescape(topic), unescape(msg_type), backend)).or_default() += 1;
         }
     }
-    let listing = found.into_iter().map(|((topic, msg_type), publishers)| TopicListing {
+    let listing = found.into_iter().map(|((topic, msg_type, backend), publishers)| TopicListing {
         topic,
-        backend: Backend::Zenoh,
+        backend,
         msg_type: Some(msg_type),
         publishers: Some(publishers),
     });

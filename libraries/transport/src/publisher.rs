@@ -16,11 +16,9 @@ use std::sync::Arc;
 #[derive(Debug)]
 pub(crate) enum PubLink {
     /// The token announces the publisher to `graspflow topic list` for as long as it lives.
-    Zenoh {
-        publisher: ZenohPublisher,
-        _token: zenoh::liveliness::LivelinessToken,
-    },
-    Iceoryx2(Box<IoxPublisher>),
+    Zenoh { publisher: ZenohPublisher, _token: zenoh::liveliness::LivelinessToken },
+    /// The token (when zenoh is reachable) names the type for listings.
+    Iceoryx2 { publisher: Box<IoxPublisher>, _token: Option<zenoh::liveliness::LivelinessToken> },
 }
 
 /// Publishes already encoded payloads of one message type on one topic.
@@ -51,7 +49,7 @@ impl RawPublisher {
         let header = self.next_header(payload.len())?;
         let sent = match &self.link {
             PubLink::Zenoh { publisher, .. } => zenoh_link::put(publisher, payload, &header.to_bytes()),
-            PubLink::Iceoryx2(publisher) => publisher.send(header, &payload),
+            PubLink::Iceoryx2 { publisher, .. } => publisher.send(header, &payload),
         };
         sent.map_err(|reason| self.send_error(reason))
     }
@@ -60,7 +58,7 @@ impl RawPublisher {
     pub fn publish_slice(&self, payload: &[u8]) -> Result<(), PublishError> {
         match &self.link {
             PubLink::Zenoh { .. } => self.publish_bytes(payload.to_vec()),
-            PubLink::Iceoryx2(publisher) => {
+            PubLink::Iceoryx2 { publisher, .. } => {
                 let header = self.next_header(payload.len())?;
                 publisher.send(header, payload).map_err(|reason| self.send_error(reason))
             }
@@ -76,7 +74,7 @@ impl RawPublisher {
     ) -> Result<(), PublishError> {
         let header = self.next_header(len)?;
         let sent = match &self.link {
-            PubLink::Iceoryx2(publisher) => publisher.send_with(header, len, fill),
+            PubLink::Iceoryx2 { publisher, .. } => publisher.send_with(header, len, fill),
             PubLink::Zenoh { publisher, .. } => {
                 let mut payload = Vec::with_capacity(len);
                 fill(&mut payload).and_then(|()| zenoh_link::put(publisher, payload, &header.to_bytes()))
@@ -107,7 +105,7 @@ impl RawPublisher {
     pub fn has_subscribers(&self) -> bool {
         match &self.link {
             PubLink::Zenoh { publisher, .. } => zenoh_link::has_subscribers(publisher),
-            PubLink::Iceoryx2(publisher) => publisher.has_subscribers(),
+            PubLink::Iceoryx2 { publisher, .. } => publisher.has_subscribers(),
         }
     }
 

@@ -42,6 +42,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             .ok_or_else(|| failed(format!("input {name}: unknown message type {}", port.msg_type)))?;
         inputs.push((port.topic.clone(), info, ctx.raw_input(name)?));
     }
+    ctx.ready()?;
     let topics: Vec<(String, &'static TypeInfo)> =
         inputs.iter().map(|(t, info, _)| (t.clone(), *info)).collect();
     let bridge = Bridge::start(&topics, &config).map_err(|err| failed(err.to_string()))?;

@@ -37,6 +37,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let mut writer = RecordingWriter::create(&output, &metadata, Duration::from_secs_f64(flush_secs))
         .map_err(|err| failed(err.to_string()))?;
     tracing::info!(file = %output.display(), topics = subscribers.len(), "recording");
+    ctx.ready()?;
     let stop = ctx.stop_flag();
     record(&mut subscribers, &mut writer, &stop).map_err(|err| failed(err.to_string()))?;
     let messages = writer.finish().map_err(|err| failed(err.to_string()))?;

@@ -1,0 +1,80 @@
+//! Which transport each topic takes. A topic is `zenoh`, `iceoryx2`, or `auto` (the default):
+//! iceoryx2 when shared memory can carry it, zenoh otherwise. Shared memory can when the topic's
+//! publisher is a node of the graph (not fed from outside: replay, another host, `topic pub`),
+//! every subscriber runs on the publisher's host, and the iceoryx2 service keeps room for
+//! [`TAP_ROOM`] taps (a recorder, a viewer, `topic echo`) beside the graph's own subscribers.
+
+use crate::graph::{GraphNode, GraphTopic};
+use crate::raw::RawPipeline;
+use graspflow_transport::Backend;
+use schemars::JsonSchema;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// Subscribers an auto topic's iceoryx2 service keeps free for taps.
+pub const TAP_ROOM: usize = 3;
+
+/// A topic's backend as a pipeline file gives it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum TopicBackend {
+    Zenoh,
+    Iceoryx2,
+    /// iceoryx2 where the graph allows it, else zenoh.
+    #[default]
+    Auto,
+}
+
+impl TopicBackend {
+    /// The backend ports get before the whole graph is known; `auto` is settled by [`resolve`].
+    pub fn provisional(self) -> Backend {
+        match self {
+            Self::Iceoryx2 => Backend::Iceoryx2,
+            Self::Zenoh | Self::Auto => Backend::Zenoh,
+        }
+    }
+}
+
+impl fmt::Display for TopicBackend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Zenoh => "zenoh",
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Auto => "auto",
+        })
+    }
+}
+
+/// Settles every `auto` topic and gives each port its topic's backend.
+pub(crate) fn resolve(raw: &RawPipeline, nodes: &mut [GraphNode], topics: &mut BTreeMap<String, GraphTopic>) {
+    for topic in topics.values_mut() {
+        if written(raw, &topic.name) == TopicBackend::Auto {
+            topic.backend = auto(raw, topic);
+        }
+    }
+    for node in nodes {
+        for port in node.inputs.values_mut().chain(node.outputs.values_mut()) {
+            if let Some(topic) = topics.get(&port.topic) {
+                port.backend = topic.backend;
+            }
+        }
+    }
+}
+
+/// The backend the file gives `topic` (its `topics:` entry), `auto` when it gives none.
+pub(crate) fn written(raw: &RawPipeline, topic: &str) -> TopicBackend {
+    raw.topics.get(topic).map(|t| t.backend).unwrap_or_default()
+}
+
+fn auto(raw: &RawPipeline, topic: &GraphTopic) -> Backend {
+    let host = |id: &str| raw.nodes.iter().find(|n| n.id.value == id).and_then(|n| n.host.clone());
+    let Some(publisher) = topic.publisher.as_deref() else { return Backend::Zenoh };
+    let one_host = topic.subscribers.iter().all(|subscriber| host(subscriber) == host(publisher));
+    let room = topic.subscribers.len() + TAP_ROOM <= raw.bus.iceoryx2.max_subscribers;
+    if one_host && room {
+        Backend::Iceoryx2
+    } else {
+        Backend::Zenoh
+    }
+}
