@@ -89,3 +89,22 @@ fn the_committed_json_schema_is_current() {
         "pipelines/pipeline.schema.json is stale: regenerate it with `graspflow schema > pipelines/pipeline.schema.json`"
     );
 }
+
+#[test]
+fn auto_topics_take_shared_memory_only_where_it_reaches_every_reader() {
+    use graspflow_transport::Backend::{Iceoryx2, Zenoh};
+    let file = fixtures("valid-auto-backends").remove(0);
+    let graph = load(&file, &[], &catalog()).expect("valid");
+    let backend = |topic: &str| graph.topics[topic].backend;
+    assert_eq!(backend("/same_host"), Iceoryx2, "publisher and reader on host robot");
+    assert_eq!(backend("/to_workstation"), Zenoh, "read on another host");
+    assert_eq!(backend("/from_outside"), Zenoh, "fed from outside the graph");
+    assert_eq!(backend("/crowded"), Zenoh, "3 readers and 3 taps exceed max_subscribers 5");
+    assert_eq!(backend("/told"), Zenoh, "the file says zenoh");
+    let detector = graph.nodes.iter().find(|n| n.id == "detector").expect("detector");
+    assert_eq!(
+        (detector.inputs["x"].backend, detector.outputs["x"].backend),
+        (Iceoryx2, Zenoh),
+        "ports follow"
+    );
+}
