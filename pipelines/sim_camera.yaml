@@ -1,5 +1,5 @@
-# The simulated Pepper on its own: camera frames over iceoryx2 shared memory, joint states and
-# trials over zenoh. Watch it with `graspflow topic hz /camera/image` and
+# The simulated Pepper on its own: camera frames and joint states over iceoryx2 shared memory, the
+# commands and scenes it is fed from outside over zenoh (backend: auto). Watch it with `graspflow topic hz /camera/image` and
 # `graspflow topic echo /joint_states`; command it by publishing to /joint_commands.
 name: sim-camera
 bus:
