@@ -102,29 +102,17 @@ impl Bus {
         let port =
             |reason| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, reason };
         let publisher_id = new_publisher_id();
+        let key =
+            discovery::token_key(&self.config.prefix, &topic.name, type_hash, topic.backend, publisher_id);
         let link = match topic.backend {
             Backend::Zenoh => {
                 let session = self.zenoh().map_err(start)?;
                 let publisher = zenoh_link::publisher(&session, &address).map_err(port)?;
-                let key = discovery::token_key(
-                    &self.config.prefix,
-                    &topic.name,
-                    type_hash,
-                    topic.backend,
-                    publisher_id,
-                );
                 PubLink::Zenoh { publisher, _token: discovery::declare(&session, key).map_err(port)? }
             }
             Backend::Iceoryx2 => {
                 let node = self.iceoryx2().map_err(start)?;
                 let publisher = IoxPublisher::create(&node, &address, &self.config.iceoryx2).map_err(port)?;
-                let key = discovery::token_key(
-                    &self.config.prefix,
-                    &topic.name,
-                    type_hash,
-                    topic.backend,
-                    publisher_id,
-                );
                 PubLink::Iceoryx2 { publisher: Box::new(publisher), _token: self.announce(key) }
             }
         };
