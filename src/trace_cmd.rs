@@ -121,7 +121,8 @@ fn waterfall(area: &Area, table: &StageTable) -> Result<()> {
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(300)
-        .build_cartesian_2d(0.0..right, (0..rows).into_segmented())?;
+        // A discrete range of plotters holds both ends: 0..rows - 1 is `rows` segments.
+        .build_cartesian_2d(0.0..right, (0..(rows - 1).max(1)).into_segmented())?;
     chart
         .configure_mesh()
         .disable_y_mesh()
