@@ -18,6 +18,7 @@ mod train;
 
 use anyhow::{Context as _, Result};
 use graspflow_learn::dataset::Sample;
+use graspflow_learn::train::{Schedule, TrainConfig};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -52,13 +53,25 @@ pub struct TrainCli {
     /// Demonstration images over the 24 positions (the paper's 574).
     #[arg(long, default_value_t = 574)]
     images: usize,
-    /// Mini-batch steps per network (the paper's iterations).
-    #[arg(long, default_value_t = 2000)]
+    /// The most mini-batch steps per network (the paper's iterations); early stopping may end a
+    /// network sooner.
+    #[arg(long, default_value_t = TrainConfig::default().iterations)]
     iterations: usize,
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = TrainConfig::default().batch)]
     batch: usize,
-    #[arg(long, default_value_t = 0.001)]
+    /// The first step's learning rate (the paper's Adam ran at 0.001 throughout).
+    #[arg(long, default_value_t = TrainConfig::default().learning_rate)]
     learning_rate: f64,
+    /// The last step's learning rate as a share of the first, along a cosine; 1 keeps the
+    /// paper's constant rate.
+    #[arg(long, default_value_t = 0.01)]
+    lr_floor: f64,
+    /// Steps between validations on the held-back tenth of the training images.
+    #[arg(long, default_value_t = TrainConfig::default().validate_every)]
+    validate_every: usize,
+    /// Validations without a new best before a network stops; 0 runs every step.
+    #[arg(long, default_value_t = TrainConfig::default().patience)]
+    patience: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Share of the images held out for evaluation.
@@ -82,11 +95,22 @@ pub struct TrainCli {
 
 impl TrainCli {
     pub fn run(self) -> Result<()> {
-        let config = graspflow_learn::train::TrainConfig {
+        if self.batch == 0 || self.iterations == 0 {
+            anyhow::bail!("--batch and --iterations must be at least 1");
+        }
+        if !(self.lr_floor > 0.0 && self.lr_floor <= 1.0) {
+            anyhow::bail!("--lr-floor {} must be in (0, 1]", self.lr_floor);
+        }
+        let schedule =
+            if self.lr_floor == 1.0 { Schedule::Constant } else { Schedule::Cosine { floor: self.lr_floor } };
+        let config = TrainConfig {
             iterations: self.iterations,
             batch: self.batch,
             learning_rate: self.learning_rate,
             seed: self.seed,
+            schedule,
+            validate_every: self.validate_every,
+            patience: self.patience,
             ..Default::default()
         };
         let args = train::TrainArgs {

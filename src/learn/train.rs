@@ -175,6 +175,9 @@ fn train_svm(dataset: &DatasetFile, args: &TrainArgs) -> Result<()> {
     write_json(&args.out.join("svm.json"), &selector)
 }
 
+/// Share of an arm's training images set aside to validate on (early stopping, model selection).
+pub const VALIDATION_FRACTION: f64 = 0.1;
+
 fn train_arm(
     samples: &[Sample],
     train_set: &[usize],
@@ -183,27 +186,37 @@ fn train_arm(
     out: &Path,
     config: &TrainConfig,
 ) -> Result<()> {
-    let chosen = train_set.iter().map(|i| &samples[*i]).filter(|s| s.arm == arm);
-    let data = Trajectories::build(chosen, perturbation);
+    let (fit, validation) = validation_split(samples, train_set, arm, config.seed);
+    let data = Trajectories::build(fit.iter().map(|i| &samples[*i]), perturbation);
     if data.is_empty() {
         bail!("no training demonstrations for the {arm:?} arm");
     }
+    let validation = Trajectories::build(validation.iter().map(|i| &samples[*i]), perturbation);
     let what = format!("{arm:?} arm into {} ({:?}, {perturbation:?})", out.display(), config.mode);
-    eprintln!("training the {what} on {} trajectories", data.len());
+    eprintln!("training the {what} on {} trajectories, validating on {}", data.len(), validation.len());
     let bar = progress_bar(config.iterations as u64, &format!("  {arm:?}"));
-    let trained = train(&data, config, |iteration, loss| {
-        bar.set_position(iteration as u64);
-        bar.set_message(format!("loss {loss:.6}"));
-        if iteration % 100 == 0 {
+    let trained = train(&data, Some(&validation), config, |p| {
+        bar.set_position(p.iteration as u64);
+        let validated =
+            p.validation.map_or(String::new(), |(last, best)| format!(" val {last:.3e} best {best:.3e}"));
+        bar.set_message(format!("loss {:.3e}{validated} lr {:.1e}", p.loss, p.learning_rate));
+        if p.iteration % 1000 == 0 {
             bar.suspend(|| {
-                eprintln!("  {arm:?} iteration {iteration}/{}: loss {loss:.6}", config.iterations)
+                eprintln!(
+                    "  {arm:?} iteration {}/{}: loss {:.3e}{validated}",
+                    p.iteration, config.iterations, p.loss
+                )
             });
         }
     })?;
     bar.finish_and_clear();
     let report = &trained.report;
-    eprintln!("  {arm:?} done in {:.1} s, {:.0} sequences/s", report.wall_secs, report.sequences_per_sec);
+    eprintln!(
+        "  {arm:?} done in {:.1} s, {:.0} sequences/s; kept iteration {} of {}",
+        report.wall_secs, report.sequences_per_sec, report.best_iteration, report.stopped_at
+    );
     let card = ModelCard {
+        format: store::CARD_FORMAT,
         arm,
         architecture: Architecture::with_mode(config.mode),
         joint_names: arm.joint_names().map(String::from).to_vec(),
@@ -214,4 +227,18 @@ fn train_arm(
     };
     store::save(out, &trained, &card)?;
     Ok(())
+}
+
+/// The arm's training images, split by image (seeded) into those it learns from and those it is
+/// validated on.
+fn validation_split(
+    samples: &[Sample],
+    train_set: &[usize],
+    arm: Arm,
+    seed: u64,
+) -> (Vec<usize>, Vec<usize>) {
+    let chosen: Vec<usize> = train_set.iter().copied().filter(|i| samples[*i].arm == arm).collect();
+    let picked: Vec<Sample> = chosen.iter().map(|i| samples[*i].clone()).collect();
+    let Split { train, test } = split_by_image(&picked, VALIDATION_FRACTION, seed ^ 0x7a11d);
+    (train.iter().map(|k| chosen[*k]).collect(), test.iter().map(|k| chosen[*k]).collect())
 }

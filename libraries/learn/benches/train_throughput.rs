@@ -1,15 +1,19 @@
-//! Training speed of the trajectory network: graspflow's `GruNet` (layer 1's input projection made
-//! once per sequence, layer 2's for the whole sequence in one product) against the same
-//! architecture built from candle-nn's stock `gru` layers, both trained with Adam on the same
-//! random mini-batches in the same run. See benches/README.md (repository root) for the method.
+//! Training speed of the trajectory network: the hand-written loop that `graspflow train` runs
+//! (`Trainer`, on 2 threads and on 1), candle's `GruNet` (the reference) and the same architecture
+//! built from candle-nn's stock `gru` layers (the baseline), all Adam steps on random mini-batches
+//! of the same shape in the same run. See benches/README.md (repository root) for the method.
 //!
 //! `cargo bench -p graspflow-learn --bench train_throughput [-- --steps N --batch B]`
 
 use candle_core::{DType, Device, Module, Tensor};
 use candle_nn::rnn::{gru, GRUConfig, RNN};
 use candle_nn::{linear, AdamW, Optimizer, ParamsAdamW, VarBuilder, VarMap};
+use graspflow_learn::augment::SplitMix;
+use graspflow_learn::bptt::Pairs;
 use graspflow_learn::dataset::{GENERATED, INPUTS};
-use graspflow_learn::model::{GruNet, HIDDEN};
+use graspflow_learn::model::{seed_variables, GruNet, HIDDEN};
+use graspflow_learn::params::Params;
+use graspflow_learn::trainer::Trainer;
 use graspflow_learn::trajectory::JOINTS;
 use std::time::Instant;
 
@@ -71,6 +75,26 @@ fn time_steps(
     Ok(times)
 }
 
+/// Random normalised pairs to draw the hand-written loop's batches from.
+fn random_pairs(count: usize) -> Pairs {
+    let mut rng = SplitMix(7);
+    let mut draw = |n: usize| (0..n).map(|_| rng.uniform() as f32).collect::<Vec<f32>>();
+    Pairs { input_steps: 1, inputs: draw(count * INPUTS), targets: draw(count * GENERATED * JOINTS) }
+}
+
+/// Times `steps` steps of the hand-written loop on random batches of `pairs`.
+fn time_trainer(trainer: &mut Trainer, pairs: &Pairs, steps: usize, batch: usize) -> Vec<f64> {
+    let mut rng = SplitMix(3);
+    (0..steps)
+        .map(|_| {
+            let picks: Vec<usize> = (0..batch).map(|_| rng.below(pairs.len())).collect();
+            let started = Instant::now();
+            trainer.step(pairs, &picks, 0.001);
+            started.elapsed().as_secs_f64()
+        })
+        .collect()
+}
+
 fn report(label: &str, times: &[f64], batch: usize) {
     let mean = times.iter().sum::<f64>() / times.len() as f64;
     println!(
@@ -87,19 +111,33 @@ fn main() -> candle_core::Result<()> {
     println!("{steps} Adam steps of batch {batch} each (one-to-many, 20 steps of 2 x GRU(40) + Linear(6))");
     let ours = VarMap::new();
     let net = GruNet::new(&ours, &Device::Cpu)?;
+    seed_variables(&ours, 0)?;
     let stock_vars = VarMap::new();
     let stock = Stock::new(&stock_vars)?;
-    // Warm-up, then the two alternately so that the machine's state affects both alike.
+    let pairs = random_pairs(8192);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut looped = Trainer::new(Params::from_vars(&ours)?, batch, 1, threads);
+    let mut single = Trainer::new(Params::from_vars(&ours)?, batch, 1, 1);
+    // Warm-up, then the four alternately so that the machine's state affects them alike.
+    time_trainer(&mut looped, &pairs, 3, batch);
+    time_trainer(&mut single, &pairs, 3, batch);
     time_steps(&ours, |x| net.forward(x), 3, batch)?;
     time_steps(&stock_vars, |x| stock.forward(x), 3, batch)?;
-    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let mut rows = [(); 4].map(|_| Vec::new());
     for _ in 0..steps.div_ceil(10) {
-        a.extend(time_steps(&ours, |x| net.forward(x), 10, batch)?);
-        b.extend(time_steps(&stock_vars, |x| stock.forward(x), 10, batch)?);
+        rows[0].extend(time_trainer(&mut looped, &pairs, 10 * HAND_WRITTEN_SHARE, batch));
+        rows[1].extend(time_trainer(&mut single, &pairs, 10 * HAND_WRITTEN_SHARE, batch));
+        rows[2].extend(time_steps(&ours, |x| net.forward(x), 10, batch)?);
+        rows[3].extend(time_steps(&stock_vars, |x| stock.forward(x), 10, batch)?);
     }
-    a.sort_by(f64::total_cmp);
-    b.sort_by(f64::total_cmp);
-    report("graspflow GruNet", &a, batch);
-    report("baseline: candle-nn stock gru x 2", &b, batch);
+    rows.iter_mut().for_each(|row| row.sort_by(f64::total_cmp));
+    report(&format!("hand-written loop, {threads} threads"), &rows[0], batch);
+    report("hand-written loop, 1 thread", &rows[1], batch);
+    report("candle GruNet (reference)", &rows[2], batch);
+    report("baseline: candle-nn stock gru x 2", &rows[3], batch);
     Ok(())
 }
+
+/// The hand-written loop's steps are some 20x shorter: it takes this many times as many, for
+/// percentiles as well resolved in about the same time.
+const HAND_WRITTEN_SHARE: usize = 10;

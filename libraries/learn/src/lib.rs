@@ -6,17 +6,26 @@
 //! - [`dataset`]: samples {Cx, Cy, Hp, Hy} with their demonstrated arm and states; GRU training
 //!   pairs; splits by image and by table position.
 //! - [`normalise`]: min-max to [0, 1], saved with the model.
-//! - [`model`] and [`train`]: 2 GRU layers of 40 and a linear layer of 6 (candle), one-to-many,
-//!   Adam at 0.001 on MSE; [`fused`]: the same forward pass on plain arrays for the online node.
+//! - [`model`]: 2 GRU layers of 40 and a linear layer of 6 (candle's `GruNet`, the reference),
+//!   one-to-many or sequence-to-sequence; [`fused`]: the same forward pass on plain arrays for the
+//!   online node.
+//! - [`train`]: Adam on MSE with a cosine schedule, validation, early stopping and model selection,
+//!   run by the hand-written loop: [`params`], [`matmul`] (the `gemm` crate), [`bptt`] (forward and
+//!   backward through time), [`trainer`] (a batch over threads) and [`adam`].
 //! - [`svm`]: the arm selector, an RBF SVM (linfa-svm, C = 100, gamma = 0.1).
 //! - [`store`]: safetensors weights plus a JSON card per arm.
 
+pub mod adam;
 pub mod augment;
+pub mod bptt;
 pub mod dataset;
 pub mod fused;
+pub mod matmul;
 pub mod model;
 pub mod normalise;
+pub mod params;
 pub mod store;
 pub mod svm;
 pub mod train;
+pub mod trainer;
 pub mod trajectory;

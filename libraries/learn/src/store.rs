@@ -43,9 +43,16 @@ impl Default for Architecture {
     }
 }
 
+/// The card format this version writes and reads: 2 added the validation, the schedule and
+/// early stopping to `training`.
+pub const CARD_FORMAT: u32 = 2;
+
 /// Everything but the weights.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ModelCard {
+    /// [`CARD_FORMAT`] when written.
+    pub format: u32,
     pub arm: Arm,
     pub architecture: Architecture,
     pub joint_names: Vec<String>,
@@ -63,6 +70,12 @@ pub enum StoreError {
     Weights { path: PathBuf, source: WeightsError },
     #[error("{path}: the model is a {found}; graspflow runs {expected}")]
     Architecture { path: PathBuf, found: String, expected: String },
+    #[error(
+        "{path}: field \"format\" is {found}, graspflow reads model format {expected}: train the model again \
+         (`graspflow train --out {}`)",
+        path.parent().map_or_else(|| ".".into(), |dir| dir.display().to_string())
+    )]
+    Format { path: PathBuf, found: String, expected: u32 },
 }
 
 fn arm_name(arm: Arm) -> &'static str {
@@ -113,11 +126,23 @@ pub struct TrajectoryModel {
     fused: FusedGru,
 }
 
+/// A card's JSON, its `format` checked first so that an older model is refused for what it is,
+/// not for the first field this version added.
+fn parse_card(path: &Path, text: &str) -> Result<ModelCard, StoreError> {
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| io(path)(e.to_string()))?;
+    let format = value.get("format");
+    if format.and_then(serde_json::Value::as_u64) != Some(u64::from(CARD_FORMAT)) {
+        let found = format.map_or_else(|| "missing (format 1)".to_string(), |f| f.to_string());
+        return Err(StoreError::Format { path: path.to_path_buf(), found, expected: CARD_FORMAT });
+    }
+    serde_json::from_value(value).map_err(|e| io(path)(e.to_string()))
+}
+
 impl TrajectoryModel {
     pub fn load(dir: &Path, arm: Arm) -> Result<Self, StoreError> {
         let card_file = card_path(dir, arm);
         let text = std::fs::read_to_string(&card_file).map_err(|e| io(&card_file)(e.to_string()))?;
-        let card: ModelCard = serde_json::from_str(&text).map_err(|e| io(&card_file)(e.to_string()))?;
+        let card = parse_card(&card_file, &text)?;
         let expected = Architecture::with_mode(card.architecture.mode);
         if card.architecture != expected {
             let found = format!("{:?}", card.architecture);

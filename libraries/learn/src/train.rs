@@ -1,41 +1,102 @@
-//! Training the trajectory generator: Adam (candle's AdamW without weight decay) at 0.001 on the
-//! mean squared error of normalised points, `iterations` mini-batch steps of `batch` trajectories
-//! drawn at random (seeded) from the training set, in either of the paper's modes.
+//! Training the trajectory generator: Adam at the paper's 0.001 on the mean squared error of
+//! normalised points, mini-batches drawn at random (seeded) from the training set, in either of
+//! the paper's modes, by the hand-written loop of [`crate::bptt`] (candle's autograd is its
+//! reference in the tests). Beside the paper: the learning rate falls along a cosine to
+//! [`Schedule`]'s floor, and with a validation set the run keeps the variables of its best
+//! validation loss and stops once that has not improved for `patience` validations.
 
 use crate::augment::SplitMix;
+use crate::bptt::Pairs;
 use crate::dataset::{Trajectories, GENERATED, INPUTS};
 use crate::model::{seed_variables, GruNet, Mode};
 use crate::normalise::MinMax;
+use crate::params::Params;
+use crate::trainer::Trainer;
 use crate::trajectory::JOINTS;
 use candle_core::{Device, Tensor};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW, VarMap};
+use candle_nn::VarMap;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainConfig {
-    /// Mini-batch steps (the paper's "iterations").
+    /// The most mini-batch steps (the paper's "iterations"); early stopping may end sooner.
     pub iterations: usize,
     pub batch: usize,
+    /// The learning rate of the first step: 0.006 by default, falling along the cosine (the
+    /// paper's constant 0.001 is `learning_rate: 0.001, schedule: constant`; README, "Training").
     pub learning_rate: f64,
     pub seed: u64,
-    #[serde(default)]
     pub mode: Mode,
+    pub schedule: Schedule,
+    /// Steps between validations (with a validation set).
+    pub validate_every: usize,
+    /// Validations without a new best before the run stops; 0 never stops early.
+    pub patience: usize,
 }
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        Self { iterations: 2000, batch: 256, learning_rate: 0.001, seed: 0, mode: Mode::OneToMany }
+        Self {
+            iterations: 12_000,
+            batch: 256,
+            learning_rate: 0.006,
+            seed: 0,
+            mode: Mode::OneToMany,
+            schedule: Schedule::default(),
+            validate_every: 250,
+            patience: 12,
+        }
+    }
+}
+
+/// The learning rate over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Schedule {
+    /// The paper's: the same rate throughout.
+    Constant,
+    /// Half a cosine from the first rate down to `floor` times it at the last step.
+    Cosine { floor: f64 },
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Self::Cosine { floor: 0.01 }
+    }
+}
+
+impl Schedule {
+    /// The rate at `iteration` (1-based) of `iterations`, from `first`.
+    pub fn at(&self, iteration: usize, iterations: usize, first: f64) -> f64 {
+        match *self {
+            Self::Constant => first,
+            Self::Cosine { floor } => {
+                let done = (iteration.saturating_sub(1)) as f64 / (iterations.max(2) - 1) as f64;
+                let factor = floor + (1.0 - floor) * 0.5 * (1.0 + (std::f64::consts::PI * done).cos());
+                first * factor
+            }
+        }
     }
 }
 
 /// What a training run did.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrainingReport {
     pub config: TrainConfig,
     pub trajectories: usize,
-    /// (iteration, loss) every `LOSS_EVERY` iterations and at the end.
+    pub validation_trajectories: usize,
+    /// (iteration, mini-batch loss) every `LOSS_EVERY` iterations and at the end.
     pub losses: Vec<(usize, f32)>,
+    /// (iteration, mean loss over the validation set) at each validation.
+    pub validation_losses: Vec<(usize, f64)>,
+    /// The iteration whose variables were kept: the best validation, or the last step.
+    pub best_iteration: usize,
+    /// The last step run: `config.iterations`, or sooner when early stopping ended the run.
+    pub stopped_at: usize,
+    pub threads: usize,
     pub wall_secs: f64,
     pub sequences_per_sec: f64,
 }
@@ -55,6 +116,16 @@ impl std::fmt::Debug for Trained {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Trained").field("report", &self.report).finish_non_exhaustive()
     }
+}
+
+/// Where a run is, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    pub iteration: usize,
+    pub loss: f32,
+    pub learning_rate: f64,
+    /// The last validation loss, and the best so far.
+    pub validation: Option<(f64, f64)>,
 }
 
 /// The network's input at each step: the first point's input at all 20 (one-to-many), or the
@@ -82,72 +153,119 @@ pub fn fit_norms(data: &Trajectories, mode: Mode) -> (MinMax, MinMax) {
     (inputs, outputs)
 }
 
-/// Normalised inputs, (n, 10) one-to-many or (n, 20, 10) sequence-to-sequence, and targets
-/// (n, 20, 6), as f32 tensors.
-pub fn tensors(
-    data: &Trajectories,
-    mode: Mode,
-    input_norm: &MinMax,
-    output_norm: &MinMax,
-) -> candle_core::Result<(Tensor, Tensor)> {
-    let n = data.len();
+/// The normalised pairs of `data` as f32 rows: one input row per sequence (one-to-many) or 20.
+pub fn pairs(data: &Trajectories, mode: Mode, input_norm: &MinMax, output_norm: &MinMax) -> Pairs {
     let normalised =
         |row: &[f64; INPUTS]| (0..INPUTS).map(|i| input_norm.apply(i, row[i]) as f32).collect::<Vec<_>>();
-    let device = Device::Cpu;
-    let inputs = match mode {
-        Mode::OneToMany => {
-            Tensor::from_vec(data.inputs.iter().flat_map(normalised).collect(), (n, INPUTS), &device)?
-        }
+    let (input_steps, inputs) = match mode {
+        Mode::OneToMany => (1, data.inputs.iter().flat_map(normalised).collect()),
         Mode::SequenceToSequence => {
-            let rows = (0..n).flat_map(|i| step_inputs(data, i, mode)).flat_map(|row| normalised(&row));
-            Tensor::from_vec(rows.collect(), (n, GENERATED, INPUTS), &device)?
+            let rows = (0..data.len()).flat_map(|i| step_inputs(data, i, mode));
+            (GENERATED, rows.flat_map(|row| normalised(&row)).collect())
         }
     };
-    let targets: Vec<f32> = data
+    let targets = data
         .targets
         .iter()
         .flat_map(|points| {
             points.iter().flat_map(|p| (0..JOINTS).map(move |j| output_norm.apply(j, p[j]) as f32))
         })
         .collect();
-    Ok((inputs, Tensor::from_vec(targets, (n, GENERATED, JOINTS), &device)?))
+    Pairs { input_steps, inputs, targets }
 }
 
-/// Trains a fresh network on `data`; `progress` hears (iteration, loss) every `LOSS_EVERY` steps.
+/// Normalised inputs, (n, 10) one-to-many or (n, 20, 10) sequence-to-sequence, and targets
+/// (n, 20, 6), as f32 tensors for candle's network.
+pub fn tensors(
+    data: &Trajectories,
+    mode: Mode,
+    input_norm: &MinMax,
+    output_norm: &MinMax,
+) -> candle_core::Result<(Tensor, Tensor)> {
+    let (n, pairs) = (data.len(), pairs(data, mode, input_norm, output_norm));
+    let inputs = match mode {
+        Mode::OneToMany => Tensor::from_vec(pairs.inputs, (n, INPUTS), &Device::Cpu)?,
+        Mode::SequenceToSequence => Tensor::from_vec(pairs.inputs, (n, GENERATED, INPUTS), &Device::Cpu)?,
+    };
+    Ok((inputs, Tensor::from_vec(pairs.targets, (n, GENERATED, JOINTS), &Device::Cpu)?))
+}
+
+/// The threads training uses: this machine's, at most 8 (a batch of 256 gains nothing past that).
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()).min(8)
+}
+
+/// The best validation so far, with its variables.
+struct Best {
+    loss: f64,
+    iteration: usize,
+    params: Params,
+}
+
+/// Trains a fresh network on `data`, validated on `validation` when given; `progress` hears of
+/// every `LOSS_EVERY`-th step.
 pub fn train(
     data: &Trajectories,
+    validation: Option<&Trajectories>,
     config: &TrainConfig,
-    mut progress: impl FnMut(usize, f32),
+    mut progress: impl FnMut(Progress),
 ) -> candle_core::Result<Trained> {
     let start = Instant::now();
     let (input_norm, output_norm) = fit_norms(data, config.mode);
-    let (inputs, targets) = tensors(data, config.mode, &input_norm, &output_norm)?;
-    let vars = VarMap::new();
+    let training = pairs(data, config.mode, &input_norm, &output_norm);
+    let held = validation.filter(|v| !v.is_empty()).map(|v| pairs(v, config.mode, &input_norm, &output_norm));
+    let mut vars = VarMap::new();
     let net = GruNet::new(&vars, &Device::Cpu)?;
     seed_variables(&vars, config.seed)?;
-    let params = ParamsAdamW { lr: config.learning_rate, weight_decay: 0.0, ..Default::default() };
-    let mut optimiser = AdamW::new(vars.all_vars(), params)?;
+    let threads = threads();
+    let mut trainer = Trainer::new(Params::from_vars(&vars)?, config.batch, training.input_steps, threads);
     let mut rng = SplitMix(config.seed ^ 0x0ba7_c4e5);
-    let mut losses = Vec::new();
+    let (mut losses, mut validation_losses) = (Vec::new(), Vec::new());
+    let mut best: Option<Best> = None;
+    let mut stopped_at = 0;
     for iteration in 1..=config.iterations {
-        let picks: Vec<u32> = (0..config.batch).map(|_| rng.below(data.len()) as u32).collect();
-        let picks = Tensor::from_vec(picks, config.batch, &Device::Cpu)?;
-        let batch = inputs.index_select(&picks, 0)?;
-        let predicted = match config.mode {
-            Mode::OneToMany => net.forward(&batch)?,
-            Mode::SequenceToSequence => net.forward_sequence(&batch)?,
-        };
-        let loss = candle_nn::loss::mse(&predicted, &targets.index_select(&picks, 0)?)?;
-        optimiser.backward_step(&loss)?;
-        if iteration % LOSS_EVERY == 0 || iteration == config.iterations {
-            let value = loss.to_scalar::<f32>()?;
-            losses.push((iteration, value));
-            progress(iteration, value);
+        let picks: Vec<usize> = (0..config.batch).map(|_| rng.below(training.len())).collect();
+        let learning_rate = config.schedule.at(iteration, config.iterations, config.learning_rate);
+        let loss = trainer.step(&training, &picks, learning_rate) as f32;
+        stopped_at = iteration;
+        let last = iteration == config.iterations;
+        if let Some(held) = held.as_ref().filter(|_| iteration % config.validate_every.max(1) == 0 || last) {
+            let value = trainer.mean_loss(held);
+            validation_losses.push((iteration, value));
+            if best.as_ref().is_none_or(|b| value < b.loss) {
+                best = Some(Best { loss: value, iteration, params: trainer.params().clone() });
+            }
+        }
+        if iteration % LOSS_EVERY == 0 || last {
+            losses.push((iteration, loss));
+            let validation = validation_losses.last().zip(best.as_ref()).map(|((_, v), b)| (*v, b.loss));
+            progress(Progress { iteration, loss, learning_rate, validation });
+        }
+        if best.as_ref().is_some_and(|b| patience_ran_out(config, iteration, b.iteration)) {
+            break;
         }
     }
+    let (best_iteration, params) = match best {
+        Some(best) => (best.iteration, best.params),
+        None => (stopped_at, trainer.params().clone()),
+    };
+    params.write_to(&mut vars)?;
     let wall_secs = start.elapsed().as_secs_f64();
-    let sequences_per_sec = (config.iterations * config.batch) as f64 / wall_secs;
-    let report =
-        TrainingReport { config: *config, trajectories: data.len(), losses, wall_secs, sequences_per_sec };
+    let report = TrainingReport {
+        config: *config,
+        trajectories: data.len(),
+        validation_trajectories: held.as_ref().map_or(0, Pairs::len),
+        losses,
+        validation_losses,
+        best_iteration,
+        stopped_at,
+        threads,
+        wall_secs,
+        sequences_per_sec: (stopped_at * config.batch) as f64 / wall_secs,
+    };
     Ok(Trained { vars, net, input_norm, output_norm, report })
+}
+
+fn patience_ran_out(config: &TrainConfig, iteration: usize, best_iteration: usize) -> bool {
+    config.patience > 0 && iteration - best_iteration >= config.patience * config.validate_every.max(1)
 }

@@ -101,12 +101,13 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
     let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
     let config =
         TrainConfig { iterations: 150, batch: 64, learning_rate: 0.001, seed: 5, ..Default::default() };
-    let trained = train(&data, &config, |_, _| {}).expect("train");
+    let trained = train(&data, None, &config, |_| {}).expect("train");
     let losses = &trained.report.losses;
     let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
     assert!(last < first * 0.5, "loss {first} -> {last}");
 
     let card = ModelCard {
+        format: store::CARD_FORMAT,
         arm: Arm::Left,
         architecture: Default::default(),
         joint_names: Arm::Left.joint_names().map(String::from).to_vec(),
@@ -119,6 +120,18 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
     store::save(&dir, &trained, &card).expect("save");
     let loaded = TrajectoryModel::load(&dir, Arm::Left).expect("load");
     assert_eq!(loaded.card, card);
+
+    // A card of the first format (no "format" field) is refused for that, by name.
+    let card_file = store::card_path(&dir, Arm::Left);
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&card_file).expect("card")).expect("json");
+    json.as_object_mut().expect("object").remove("format");
+    std::fs::write(&card_file, json.to_string()).expect("write");
+    let refused = TrajectoryModel::load(&dir, Arm::Left).expect_err("an old card").to_string();
+    assert!(
+        refused.contains("gru_left.json") && refused.contains("field \"format\" is missing"),
+        "{refused}"
+    );
 
     // The fused pass against candle's, on the same normalised input.
     let (inputs, _) =
@@ -162,7 +175,7 @@ fn sequence_to_sequence_trains_and_its_fused_pass_matches_candle_under_teacher_f
     let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
     let mode = Mode::SequenceToSequence;
     let config = TrainConfig { iterations: 150, batch: 64, seed: 5, mode, ..Default::default() };
-    let trained = train(&data, &config, |_, _| {}).expect("train");
+    let trained = train(&data, None, &config, |_| {}).expect("train");
     let losses = &trained.report.losses;
     let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
     assert!(last < first * 0.5, "loss {first} -> {last}");
@@ -233,4 +246,23 @@ fn the_wide_and_the_portable_fused_paths_give_the_same_bits_on_the_committed_mod
             assert_eq!(bits(&dispatched), bits(&portable), "{arm:?} input {input:?}");
         }
     }
+}
+
+#[test]
+fn validation_keeps_the_best_variables_and_patience_ends_a_run_that_stopped_improving() {
+    let samples: Vec<Sample> = (0..12).map(|i| sample(i, i, Arm::Left, 100.0 + 5.0 * i as f64)).collect();
+    let data = Trajectories::build(&samples[..10], &Perturbation::Grid { step_rad: 0.1 });
+    let held = Trajectories::build(&samples[10..], &Perturbation::Grid { step_rad: 0.1 });
+    let config =
+        TrainConfig { iterations: 300, batch: 32, validate_every: 20, patience: 3, ..Default::default() };
+    let report = train(&data, Some(&held), &config, |_| {}).expect("train").report;
+    let best = report.validation_losses.iter().min_by(|a, b| a.1.total_cmp(&b.1)).expect("validations");
+    assert_eq!(report.best_iteration, best.0, "the kept variables are the best validation's");
+    assert_eq!(report.validation_trajectories, held.len());
+
+    // A rate too small to move an f32 weight: the validation loss never improves on the first.
+    let frozen = TrainConfig { learning_rate: 1e-15, ..config };
+    let report = train(&data, Some(&held), &frozen, |_| {}).expect("train").report;
+    assert_eq!(report.best_iteration, 20);
+    assert_eq!(report.stopped_at, 20 + 3 * 20, "stopped after 3 validations without a new best");
 }
