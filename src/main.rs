@@ -15,6 +15,7 @@ mod record_cmds;
 mod render;
 mod replay_cmd;
 mod running;
+mod shadow;
 mod sim_cmds;
 mod topic;
 mod trace_cmd;

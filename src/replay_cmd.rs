@@ -36,6 +36,10 @@ pub struct ReplayArgs {
     /// Or: the only nodes to start; the recording stands in for all the others.
     #[arg(long, value_delimiter = ',')]
     keep: Vec<String>,
+    /// Also run a copy of the kept nodes with these parameters changed, on the same inputs, and
+    /// report how its outputs differ (an A/B of a new model on recorded data).
+    #[arg(long, value_delimiter = ',', value_name = "NODE.PARAM=VALUE")]
+    shadow: Vec<String>,
     /// Replay only these recorded topics.
     #[arg(long, value_delimiter = ',')]
     topics: Vec<String>,
@@ -151,6 +155,8 @@ struct Plan {
     graph: Graph,
     inputs: Vec<ReplayTopic>,
     outputs: Vec<ReplayTopic>,
+    /// With `--shadow`: each kept output topic and its shadow's.
+    shadow_pairs: Vec<(String, String)>,
 }
 
 /// The replay's graph runs apart from any live one: its own name, prefix and rendezvous, and no
@@ -178,10 +184,15 @@ fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
         (false, false) => bail!("--replace and --keep exclude each other"),
     };
     graph.nodes.retain(|n| !replaced.contains(&n.id));
+    for topic in graph.topics.values_mut() {
+        topic.subscribers.retain(|s| !replaced.contains(s));
+    }
+    let overrides = crate::shadow::parse(&args.shadow, &graph)?;
+    let shadow_pairs =
+        if args.shadow.is_empty() { Vec::new() } else { crate::shadow::add_copies(&mut graph, &overrides) };
     let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
     let payloads = max_payloads(&graph);
     for (name, topic) in &mut graph.topics {
-        topic.subscribers.retain(|s| !replaced.contains(s));
         let fed = topic.publisher.as_ref().is_none_or(|p| replaced.contains(p));
         let wanted = args.topics.is_empty() || args.topics.contains(name);
         let info = graspflow_schemas::type_info(&topic.msg_type)
@@ -190,7 +201,8 @@ fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
         if let Some(max) = payloads.get(name) {
             config.max_payload_bytes = *max;
         }
-        let entry = ReplayTopic { topic: config, info };
+        let mut entry = ReplayTopic::new(config, info);
+        entry.beside = shadow_pairs.iter().find(|(_, shadow)| shadow == name).map(|(kept, _)| kept.clone());
         if fed && wanted && !topic.subscribers.is_empty() && recording.channel_of(name).is_some() {
             topic.publisher = None;
             inputs.push(entry);
@@ -204,7 +216,7 @@ fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
             recording.channels.values().map(|c| &c.topic).collect::<Vec<_>>()
         );
     }
-    Ok(Plan { graph, inputs, outputs })
+    Ok(Plan { graph, inputs, outputs, shadow_pairs })
 }
 
 fn replay(args: &ReplayArgs, pace: Pace) -> Result<()> {
@@ -273,17 +285,22 @@ fn report(
         println!("  no replayed output for recorded {timeout} within the lockstep timeout");
     }
     if let Some(out) = &args.output {
-        let mut writer = RecordingWriter::create(out, &metadata(&plan.graph), Duration::MAX)?;
-        for m in &outcome.outputs {
-            writer.write(&m.topic, m.info, 0, m.log_time_nanos, &m.data)?;
-        }
-        println!("outputs written to {} ({} messages)", out.display(), writer.finish()?);
+        write_outputs(out, plan, outcome)?;
     }
     let mut summary = serde_json::json!({
         "sent": outcome.sent,
         "outputs": outcome.outputs.len(),
         "timeouts": outcome.timeouts.len(),
     });
+    if !plan.shadow_pairs.is_empty() {
+        let diffs = crate::shadow::compare(
+            &outcome.outputs,
+            &plan.shadow_pairs,
+            &graspflow_robot::Pepper::load_default()?,
+        );
+        print!("{}", crate::shadow::render(&diffs, &args.shadow));
+        summary["shadow"] = crate::shadow::to_json(&diffs);
+    }
     let differences = if args.check { check(args, recording, plan, outcome, &mut summary)? } else { 0 };
     if args.json {
         println!("{summary}");
@@ -291,6 +308,23 @@ fn report(
     if differences > 0 {
         bail!("{differences} differences between the replayed and the recorded outputs");
     }
+    Ok(())
+}
+
+/// The replayed outputs into an MCAP file; beside a shadow, the kept nodes' under
+/// [`crate::shadow::KEPT_PREFIX`], so the two sets open side by side.
+fn write_outputs(out: &Path, plan: &Plan, outcome: &graspflow_recording::ReplayOutcome) -> Result<()> {
+    let mut writer = RecordingWriter::create(out, &metadata(&plan.graph), Duration::MAX)?;
+    let kept: BTreeSet<&str> = plan.shadow_pairs.iter().map(|(kept, _)| kept.as_str()).collect();
+    for m in &outcome.outputs {
+        let topic = if kept.contains(m.topic.as_str()) {
+            format!("{}{}", crate::shadow::KEPT_PREFIX, m.topic)
+        } else {
+            m.topic.clone()
+        };
+        writer.write(&topic, m.info, 0, m.log_time_nanos, &m.data)?;
+    }
+    println!("outputs written to {} ({} messages)", out.display(), writer.finish()?);
     Ok(())
 }
 

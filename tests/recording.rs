@@ -260,3 +260,74 @@ fn replay_without_keep_or_replace_proposes_the_nodes_the_recording_feeds() {
         "{said}"
     );
 }
+
+/// `replay --shadow`: the kept selector and generator beside a copy running the un-augmented
+/// model, in lockstep on the committed demo recording; the report pairs their outputs by frame.
+#[test]
+fn a_shadow_replay_compares_another_model_on_the_recorded_inputs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (_, dir) = scratch("shadow");
+    let out = dir.join("shadow.mcap");
+    let recording = root.join("recordings/grasp_sim_demo.mcap");
+    let other_model = root.join("models/pepper-sim/original");
+    let shadow = format!("generator.model={}", path(&other_model));
+    let args = [
+        "replay",
+        path(&recording),
+        "--pipeline",
+        "pipelines/grasp_sim.yaml",
+        "--keep",
+        "selector,generator",
+        "--lockstep",
+        "--check",
+        "--shadow",
+        &shadow,
+        "--run-dir",
+        path(&dir),
+        "-o",
+        path(&out),
+        "--json",
+    ];
+    let output = graspflow(&args, "graspflow replay --shadow");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
+    assert!(stdout.contains("shadow (generator.model="), "{stdout}");
+    let summary = last_json(&output);
+    assert_eq!(summary["differences"], 0, "the kept nodes still match the recording: {summary}");
+    let trajectories = &summary["shadow"]["/trajectory"];
+    let kept = trajectories["kept"].as_u64().expect("kept count");
+    assert!(kept > 0 && trajectories["paired"] == kept, "every trajectory has its shadow: {summary}");
+    assert!(
+        trajectories["final_hand_mm_max"].as_f64().expect("mm") > 0.0,
+        "another model differs: {summary}"
+    );
+    assert_eq!(summary["shadow"]["/arm_choice"]["arm_disagreements"], 0, "the selectors agree: {summary}");
+    let written = Recording::open(&out).expect("the outputs file");
+    let topics: Vec<&str> = written.channels.values().map(|c| c.topic.as_str()).collect();
+    assert!(topics.contains(&"/kept/trajectory") && topics.contains(&"/shadow/trajectory"), "{topics:?}");
+}
+
+#[test]
+fn a_shadow_of_a_node_not_kept_or_of_an_undeclared_parameter_is_refused_by_name() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let recording = root.join("recordings/grasp_sim_demo.mcap");
+    for (shadow, said) in [
+        ("detector.min_pixels=3", "node \"detector\" is not kept"),
+        ("generator.modle=x", "declares no parameter \"modle\""),
+        ("generator", "expected NODE.PARAM=VALUE"),
+    ] {
+        let args = [
+            "replay",
+            path(&recording),
+            "--pipeline",
+            "pipelines/grasp_sim.yaml",
+            "--keep",
+            "selector,generator",
+            "--shadow",
+            shadow,
+        ];
+        let output = graspflow(&args, "graspflow replay --shadow");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success() && stderr.contains(said), "{shadow}: {stderr}");
+    }
+}

@@ -36,6 +36,15 @@ const READY_LIMIT: Duration = Duration::from_secs(60);
 pub struct ReplayTopic {
     pub topic: TopicConfig,
     pub info: &'static TypeInfo,
+    /// For an output: the recorded topic it stands beside (a shadow copy's output), expected
+    /// wherever the recording shows a message on that topic.
+    pub beside: Option<String>,
+}
+
+impl ReplayTopic {
+    pub fn new(topic: TopicConfig, info: &'static TypeInfo) -> Self {
+        Self { topic, info, beside: None }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,9 +194,15 @@ fn schedule(recording: &Recording, inputs: &[ReplayTopic], outputs: &[ReplayTopi
                 m.log_time_nanos,
                 Step::Send { message: i, input },
             ));
-        } else if let Some(output) = index_of(outputs, topic) {
-            let stamp = header_stamp_nanos(outputs[output].info, &m.data);
-            expects.push((stamp, m.log_time_nanos, Step::Expect { message: i, output }));
+        } else {
+            let expected = outputs
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.topic.name == topic || o.beside.as_deref() == Some(topic));
+            for (output, o) in expected {
+                let stamp = header_stamp_nanos(o.info, &m.data);
+                expects.push((stamp, m.log_time_nanos, Step::Expect { message: i, output }));
+            }
         }
     }
     sends.sort_by_key(|(published, logged, _)| (*published, *logged));
@@ -226,7 +241,7 @@ fn schedule(recording: &Recording, inputs: &[ReplayTopic], outputs: &[ReplayTopi
 }
 
 /// The recorded messages on `outputs` that a replay of `inputs` expects back, in the order a
-/// lockstep replay waits for them.
+/// lockstep replay waits for them (outputs standing beside a recorded topic have none of their own).
 pub fn expected_outputs(
     recording: &Recording,
     inputs: &[ReplayTopic],
@@ -234,7 +249,8 @@ pub fn expected_outputs(
     trim: bool,
 ) -> Vec<Replayed> {
     let expected = schedule(recording, inputs, outputs, trim).into_iter().filter_map(|step| match step {
-        Step::Expect { message, output } => Some((message, output)),
+        Step::Expect { message, output } if outputs[output].beside.is_none() => Some((message, output)),
+        Step::Expect { .. } => None,
         Step::Send { .. } => None,
     });
     expected

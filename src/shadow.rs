@@ -1,0 +1,287 @@
+//! `graspflow replay --shadow NODE.PARAM=VALUE[,...]`: a second copy of the kept nodes, with the
+//! overrides, on the same recorded inputs beside the first, and how their outputs differ. The
+//! copies publish under [`SHADOW_PREFIX`] and read each other's outputs where the kept nodes read
+//! theirs, so a shadow generator follows the shadow selector's choices; both copies take the same
+//! recorded inputs. This is how a new model (`generator.model=...`) is judged on real data before it
+//! goes onto the robot.
+
+use anyhow::{bail, Context as _, Result};
+use graspflow_launch::{Executable, Graph};
+use graspflow_recording::{header_stamp_nanos, Replayed};
+use graspflow_robot::{Arm, Pepper, ToolPoint, ARM_JOINTS};
+use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
+use graspflow_schemas::trajectory_msgs::JointTrajectory;
+use graspflow_schemas::Message;
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::fmt::Write as _;
+
+/// The shadow copies' topics: `/trajectory` becomes `/shadow/trajectory`.
+pub const SHADOW_PREFIX: &str = "/shadow";
+/// What `-o` files the kept nodes' outputs under when a shadow runs beside them.
+pub const KEPT_PREFIX: &str = "/kept";
+
+pub fn shadow_topic(topic: &str) -> String {
+    format!("{SHADOW_PREFIX}{topic}")
+}
+
+fn shadow_id(id: &str) -> String {
+    format!("{id}-shadow")
+}
+
+/// One `NODE.PARAM=VALUE` of `--shadow`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    pub node: String,
+    pub param: String,
+    pub value: serde_json::Value,
+}
+
+/// Reads each `--shadow` item against the graph of kept nodes: the node must be kept, and a
+/// built-in program must declare the parameter.
+pub fn parse(texts: &[String], kept: &Graph) -> Result<Vec<Override>> {
+    texts.iter().map(|text| parse_one(text, kept)).collect()
+}
+
+fn parse_one(text: &str, kept: &Graph) -> Result<Override> {
+    let bad = || format!("--shadow {text:?}: expected NODE.PARAM=VALUE");
+    let (target, value) = text.split_once('=').with_context(bad)?;
+    let (node, param) = target.split_once('.').with_context(bad)?;
+    let ids: Vec<&str> = kept.nodes.iter().map(|n| n.id.as_str()).collect();
+    let Some(graph_node) = kept.nodes.iter().find(|n| n.id == node) else {
+        bail!("--shadow {text:?}: node {node:?} is not kept, so it has no shadow; the kept nodes: {ids:?}");
+    };
+    if let Executable::Builtin(program) = &graph_node.executable {
+        let info = crate::programs::find(program).map(|p| p.info);
+        if let Some(info) = info.filter(|info| info.param(param).is_none()) {
+            bail!(
+                "--shadow {text:?}: program {program} (node {node:?}) declares no parameter {param:?}; it takes: {:?}",
+                info.param_names()
+            );
+        }
+    }
+    // As `--set` reads a value: a number, `true`, or else the text itself.
+    let value = serde_json::from_str(value).unwrap_or_else(|_| serde_json::Value::String(value.into()));
+    Ok(Override { node: node.into(), param: param.into(), value })
+}
+
+/// Adds a copy of every node of `graph` (the kept ones) with `overrides` applied; returns each
+/// kept output topic with its shadow's.
+pub fn add_copies(graph: &mut Graph, overrides: &[Override]) -> Vec<(String, String)> {
+    let outputs: BTreeSet<String> =
+        graph.nodes.iter().flat_map(|n| n.outputs.values().map(|p| p.topic.clone())).collect();
+    let renamed = |topic: &str| if outputs.contains(topic) { shadow_topic(topic) } else { topic.to_string() };
+    let mut copies = Vec::new();
+    for node in &graph.nodes {
+        let mut copy = node.clone();
+        copy.id = shadow_id(&node.id);
+        copy.inputs.values_mut().chain(copy.outputs.values_mut()).for_each(|p| p.topic = renamed(&p.topic));
+        for o in overrides.iter().filter(|o| o.node == node.id) {
+            copy.params.insert(o.param.clone(), o.value.clone());
+        }
+        copies.push(copy);
+    }
+    let mut added = BTreeMap::new();
+    for (name, topic) in &mut graph.topics {
+        let shadows: Vec<String> = topic.subscribers.iter().map(|s| shadow_id(s)).collect();
+        if outputs.contains(name) {
+            let mut copy = topic.clone();
+            copy.name = shadow_topic(name);
+            copy.publisher = topic.publisher.as_deref().map(shadow_id);
+            copy.subscribers = shadows;
+            added.insert(copy.name.clone(), copy);
+        } else {
+            topic.subscribers.extend(shadows);
+        }
+    }
+    graph.topics.extend(added);
+    graph.nodes.extend(copies);
+    outputs.into_iter().map(|t| (t.clone(), shadow_topic(&t))).collect()
+}
+
+/// How the shadow's outputs on one topic differ from the kept nodes'.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TopicDiff {
+    pub topic: String,
+    pub kept: usize,
+    pub shadow: usize,
+    /// Messages of the two with the same frame stamp.
+    pub paired: usize,
+    /// Paired messages whose bytes differ.
+    pub differing: usize,
+    pub detail: Detail,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Detail {
+    #[default]
+    None,
+    Choices {
+        disagreements: usize,
+    },
+    Trajectories {
+        /// Per pair: the distance between the two final hand positions (mm), by forward kinematics.
+        final_hand_mm: Vec<f64>,
+        /// The largest difference of one joint at one point, radians.
+        largest_joint_rad: f64,
+        /// Pairs that are for different arms (no hand distance).
+        other_arm: usize,
+    },
+    Timing {
+        kept_inference_ms: Vec<f64>,
+        shadow_inference_ms: Vec<f64>,
+    },
+}
+
+/// Compares the outputs on each pair of topics, message by message, paired by frame stamp.
+pub fn compare(outputs: &[Replayed], pairs: &[(String, String)], pepper: &Pepper) -> Vec<TopicDiff> {
+    pairs.iter().map(|(kept, shadow)| compare_topic(outputs, kept, shadow, pepper)).collect()
+}
+
+fn by_stamp<'a>(outputs: &'a [Replayed], topic: &str) -> (usize, HashMap<u64, &'a Replayed>) {
+    let on: Vec<&Replayed> = outputs.iter().filter(|m| m.topic == topic).collect();
+    let stamped = on.iter().filter_map(|m| Some((header_stamp_nanos(m.info, &m.data)?, *m))).collect();
+    (on.len(), stamped)
+}
+
+fn compare_topic(outputs: &[Replayed], kept: &str, shadow: &str, pepper: &Pepper) -> TopicDiff {
+    let ((kept_count, a), (shadow_count, b)) = (by_stamp(outputs, kept), by_stamp(outputs, shadow));
+    let mut stamps: Vec<u64> = a.keys().filter(|s| b.contains_key(s)).copied().collect();
+    stamps.sort_unstable();
+    let pairs: Vec<(&Replayed, &Replayed)> = stamps.iter().map(|s| (a[s], b[s])).collect();
+    let type_name = pairs.first().map(|(m, _)| m.info.name);
+    let detail = match type_name {
+        Some(JointTrajectory::TYPE_NAME) => trajectories(&pairs, pepper),
+        Some(ArmChoice::TYPE_NAME) => Detail::Choices {
+            disagreements: decoded::<ArmChoice>(&pairs).filter(|(x, y)| x.arm != y.arm).count(),
+        },
+        Some(TrajectoryTiming::TYPE_NAME) => {
+            let (kept_ms, shadow_ms) = decoded::<TrajectoryTiming>(&pairs)
+                .map(|(x, y)| (x.inference_secs * 1e3, y.inference_secs * 1e3))
+                .unzip();
+            Detail::Timing { kept_inference_ms: kept_ms, shadow_inference_ms: shadow_ms }
+        }
+        _ => Detail::None,
+    };
+    TopicDiff {
+        topic: kept.to_string(),
+        kept: kept_count,
+        shadow: shadow_count,
+        paired: pairs.len(),
+        differing: pairs.iter().filter(|(x, y)| x.data != y.data).count(),
+        detail,
+    }
+}
+
+/// The pairs that both decode as `M` (a message that does not is left out of the detail).
+fn decoded<'a, M: Message + 'a>(pairs: &'a [(&Replayed, &Replayed)]) -> impl Iterator<Item = (M, M)> + 'a {
+    pairs.iter().filter_map(|(x, y)| Some((M::decode(&x.data).ok()?, M::decode(&y.data).ok()?)))
+}
+
+fn trajectories(pairs: &[(&Replayed, &Replayed)], pepper: &Pepper) -> Detail {
+    let (mut final_hand_mm, mut largest_joint_rad, mut other_arm) = (Vec::new(), 0.0_f64, 0);
+    for (x, y) in decoded::<JointTrajectory>(pairs) {
+        for (p, q) in x.points.iter().zip(&y.points) {
+            for (a, b) in p.positions.iter().zip(&q.positions) {
+                largest_joint_rad = largest_joint_rad.max((a - b).abs());
+            }
+        }
+        match (final_hand(&x, pepper), final_hand(&y, pepper)) {
+            (Some((arm_x, hand_x)), Some((arm_y, hand_y))) if arm_x == arm_y => {
+                final_hand_mm.push((hand_x - hand_y).norm() * 1000.0)
+            }
+            _ => other_arm += 1,
+        }
+    }
+    Detail::Trajectories { final_hand_mm, largest_joint_rad, other_arm }
+}
+
+/// The arm (from the first joint's name, `L...` or `R...`) and where its last point puts the hand.
+fn final_hand(trajectory: &JointTrajectory, pepper: &Pepper) -> Option<(Arm, nalgebra::Point3<f64>)> {
+    let arm = match trajectory.joint_names.first()?.chars().next()? {
+        'L' => Arm::Left,
+        'R' => Arm::Right,
+        _ => return None,
+    };
+    let last = &trajectory.points.last()?.positions;
+    let angles: [f64; ARM_JOINTS] = last.get(..ARM_JOINTS)?.try_into().ok()?;
+    Some((arm, pepper.torso_from_hand(arm, &angles, ToolPoint::NaoqiHand)))
+}
+
+/// The nearest-rank quantile `q` of `values`, NaN when there are none.
+fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = ((sorted.len() as f64 * q).ceil() as usize).clamp(1, sorted.len().max(1));
+    sorted.get(rank - 1).copied().unwrap_or(f64::NAN)
+}
+
+/// The table `replay --shadow` prints.
+pub fn render(diffs: &[TopicDiff], overrides: &[String]) -> String {
+    let mut out =
+        format!("shadow ({}) against the kept nodes, paired by frame stamp:\n", overrides.join(", "));
+    let _ = writeln!(
+        out,
+        "  {:<22} {:>5} {:>6} {:>6} {:>9}  detail",
+        "topic", "kept", "shadow", "paired", "differing"
+    );
+    for d in diffs {
+        let _ = writeln!(
+            out,
+            "  {:<22} {:>5} {:>6} {:>6} {:>9}  {}",
+            d.topic,
+            d.kept,
+            d.shadow,
+            d.paired,
+            d.differing,
+            detail_text(&d.detail)
+        );
+    }
+    out
+}
+
+fn detail_text(detail: &Detail) -> String {
+    match detail {
+        Detail::None => String::new(),
+        Detail::Choices { disagreements } => format!("{disagreements} arm choices differ"),
+        Detail::Trajectories { final_hand_mm, largest_joint_rad, other_arm } => format!(
+            "final hand position differs p50 {:.2} mm, max {:.2} mm; largest joint difference {:.4} rad{}",
+            quantile(final_hand_mm, 0.5),
+            quantile(final_hand_mm, 1.0),
+            largest_joint_rad,
+            if *other_arm > 0 { format!("; {other_arm} for the other arm") } else { String::new() }
+        ),
+        Detail::Timing { kept_inference_ms, shadow_inference_ms } => format!(
+            "inference p50 {:.3} ms kept, {:.3} ms shadow",
+            quantile(kept_inference_ms, 0.5),
+            quantile(shadow_inference_ms, 0.5)
+        ),
+    }
+}
+
+/// The comparison as JSON, for `--json`.
+pub fn to_json(diffs: &[TopicDiff]) -> serde_json::Value {
+    let topics: serde_json::Map<String, serde_json::Value> = diffs
+        .iter()
+        .map(|d| {
+            let mut entry = serde_json::json!({
+                "kept": d.kept, "shadow": d.shadow, "paired": d.paired, "differing": d.differing,
+            });
+            match &d.detail {
+                Detail::None => {}
+                Detail::Choices { disagreements } => entry["arm_disagreements"] = (*disagreements).into(),
+                Detail::Trajectories { final_hand_mm, largest_joint_rad, other_arm } => {
+                    entry["final_hand_mm_p50"] = quantile(final_hand_mm, 0.5).into();
+                    entry["final_hand_mm_max"] = quantile(final_hand_mm, 1.0).into();
+                    entry["largest_joint_rad"] = (*largest_joint_rad).into();
+                    entry["other_arm"] = (*other_arm).into();
+                }
+                Detail::Timing { kept_inference_ms, shadow_inference_ms } => {
+                    entry["kept_inference_ms_p50"] = quantile(kept_inference_ms, 0.5).into();
+                    entry["shadow_inference_ms_p50"] = quantile(shadow_inference_ms, 0.5).into();
+                }
+            }
+            (d.topic.clone(), entry)
+        })
+        .collect();
+    serde_json::Value::Object(topics)
+}
