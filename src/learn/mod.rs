@@ -15,6 +15,7 @@ mod eval;
 pub mod plots;
 mod report;
 mod train;
+mod training_figure;
 
 use anyhow::{Context as _, Result};
 use graspflow_learn::dataset::Sample;
@@ -59,7 +60,7 @@ pub struct TrainCli {
     iterations: usize,
     #[arg(long, default_value_t = TrainConfig::default().batch)]
     batch: usize,
-    /// The first step's learning rate (the paper's Adam ran at 0.001 throughout).
+    /// The first step's learning rate (the paper's Adam at 0.001, which it kept throughout).
     #[arg(long, default_value_t = TrainConfig::default().learning_rate)]
     learning_rate: f64,
     /// The last step's learning rate as a share of the first, along a cosine; 1 keeps the

@@ -24,6 +24,7 @@ pub fn write(evaluation: &Evaluation, dir: &Path) -> Result<()> {
     augmentation_figure(evaluation, &dir.join("fig10_augmented_vs_original.png"))?;
     perturbation_figure(evaluation, &dir.join("fig11_perturbation.png"))?;
     let curves = loss_figure(&evaluation.models, &dir.join("fig3_loss_curves.png"))?;
+    super::training_figure::training_figure(&evaluation.models, &dir.join("training.png"))?;
     let markdown = markdown(evaluation, curves);
     let path = dir.join("report.md");
     std::fs::write(&path, markdown).with_context(|| format!("writing {}", path.display()))
@@ -203,7 +204,10 @@ fn arm_color(arm: Arm) -> RGBColor {
 pub struct Curve {
     pub name: String,
     pub final_loss: f64,
-    pub iterations: usize,
+    /// The best validation loss, when the network was validated.
+    pub best_validation: Option<f64>,
+    pub kept_iteration: usize,
+    pub stopped_at: usize,
     pub wall_secs: f64,
 }
 
@@ -219,10 +223,13 @@ fn loss_figure(models: &Models, path: &Path) -> Result<Vec<Curve>> {
             let points: Vec<(f64, f64)> =
                 training.losses.iter().map(|(i, l)| (*i as f64, f64::from(*l))).collect();
             let final_loss = points.last().map_or(f64::NAN, |p| p.1);
+            let best_validation = training.validation_losses.iter().map(|(_, l)| *l).reduce(f64::min);
             curves.push(Curve {
                 name: name.clone(),
                 final_loss,
-                iterations: training.config.iterations,
+                best_validation,
+                kept_iteration: training.best_iteration,
+                stopped_at: training.stopped_at,
                 wall_secs: training.wall_secs,
             });
             series.push(Line { name, points, color: PALETTE[2 * k + arm_index(arm)] });
@@ -292,11 +299,18 @@ fn markdown(e: &Evaluation, curves: Vec<Curve>) -> String {
         m.svm.test_accuracy * 100.0,
         e.dataset.test.len()
     );
-    let _ =
-        writeln!(out, "| network | iterations | final training loss | wall time (s) |\n|---|---|---|---|");
+    let _ = writeln!(
+        out,
+        "| network | kept iteration | stopped at | final training loss | best validation loss | wall time (s) |\n\
+         |---|---|---|---|---|---|"
+    );
     for c in &curves {
-        let _ =
-            writeln!(out, "| {} | {} | {:.3e} | {:.0} |", c.name, c.iterations, c.final_loss, c.wall_secs);
+        let validation = c.best_validation.map_or_else(|| "not validated".into(), |v| format!("{v:.3e}"));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.3e} | {validation} | {:.0} |",
+            c.name, c.kept_iteration, c.stopped_at, c.final_loss, c.wall_secs
+        );
     }
     figures(&mut out);
     let _ = writeln!(
@@ -314,6 +328,7 @@ fn figures(out: &mut String) {
         ("fig10_augmented_vs_original.png", "Augmented against original training data (Fig. 10)."),
         ("fig11_perturbation.png", "Errors from 1000 perturbed initial states (Fig. 11)."),
         ("fig3_loss_curves.png", "Training loss, one-to-many against sequence-to-sequence (the Fig. 3 discussion)."),
+        ("training.png", "Training and validation losses of the augmented and un-augmented networks with the iteration early stopping kept, and the learning-rate schedule each followed."),
     ];
     for (file, caption) in list {
         let _ = writeln!(out, "\n![{caption}]({file})\n\n{caption}");

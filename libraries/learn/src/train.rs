@@ -24,8 +24,9 @@ pub struct TrainConfig {
     /// The most mini-batch steps (the paper's "iterations"); early stopping may end sooner.
     pub iterations: usize,
     pub batch: usize,
-    /// The learning rate of the first step: 0.006 by default, falling along the cosine (the
-    /// paper's constant 0.001 is `learning_rate: 0.001, schedule: constant`; README, "Training").
+    /// The learning rate of the first step: the paper's 0.001, then falling along the cosine
+    /// (faster rates fit the demonstrated places closer and grasp between them worse:
+    /// docs/learning.md).
     pub learning_rate: f64,
     pub seed: u64,
     pub mode: Mode,
@@ -41,7 +42,7 @@ impl Default for TrainConfig {
         Self {
             iterations: 12_000,
             batch: 256,
-            learning_rate: 0.006,
+            learning_rate: 0.001,
             seed: 0,
             mode: Mode::OneToMany,
             schedule: Schedule::default(),
