@@ -73,6 +73,9 @@ pub struct TrainCli {
     /// Validations without a new best before a network stops; 0 runs every step.
     #[arg(long, default_value_t = TrainConfig::default().patience)]
     patience: usize,
+    /// Decoupled weight decay (AdamW's) per unit of learning rate; 0 trains with Adam.
+    #[arg(long, default_value_t = TrainConfig::default().weight_decay)]
+    weight_decay: f64,
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Share of the images held out for evaluation.
@@ -112,6 +115,7 @@ impl TrainCli {
             schedule,
             validate_every: self.validate_every,
             patience: self.patience,
+            weight_decay: self.weight_decay,
             ..Default::default()
         };
         let args = train::TrainArgs {

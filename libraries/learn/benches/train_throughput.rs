@@ -89,7 +89,7 @@ fn time_trainer(trainer: &mut Trainer, pairs: &Pairs, steps: usize, batch: usize
         .map(|_| {
             let picks: Vec<usize> = (0..batch).map(|_| rng.below(pairs.len())).collect();
             let started = Instant::now();
-            trainer.step(pairs, &picks, 0.001);
+            trainer.step(pairs, &picks, 0.001, 0.0);
             started.elapsed().as_secs_f64()
         })
         .collect()

@@ -35,6 +35,10 @@ pub struct TrainConfig {
     pub validate_every: usize,
     /// Validations without a new best before the run stops; 0 never stops early.
     pub patience: usize,
+    /// Decoupled weight decay (AdamW's), per unit of learning rate; 0 is Adam (and what a card
+    /// written without the field means).
+    #[serde(default)]
+    pub weight_decay: f64,
 }
 
 impl Default for TrainConfig {
@@ -48,6 +52,7 @@ impl Default for TrainConfig {
             schedule: Schedule::default(),
             validate_every: 250,
             patience: 12,
+            weight_decay: 0.0,
         }
     }
 }
@@ -227,7 +232,7 @@ pub fn train(
     for iteration in 1..=config.iterations {
         let picks: Vec<usize> = (0..config.batch).map(|_| rng.below(training.len())).collect();
         let learning_rate = config.schedule.at(iteration, config.iterations, config.learning_rate);
-        let loss = trainer.step(&training, &picks, learning_rate) as f32;
+        let loss = trainer.step(&training, &picks, learning_rate, config.weight_decay) as f32;
         stopped_at = iteration;
         let last = iteration == config.iterations;
         if let Some(held) = held.as_ref().filter(|_| iteration % config.validate_every.max(1) == 0 || last) {

@@ -35,7 +35,7 @@ impl Trainer {
 
     /// One Adam step on the mean squared error of the sequences `picks` of `pairs`; returns that
     /// loss (before the step).
-    pub fn step(&mut self, pairs: &Pairs, picks: &[usize], learning_rate: f64) -> f64 {
+    pub fn step(&mut self, pairs: &Pairs, picks: &[usize], learning_rate: f64, weight_decay: f64) -> f64 {
         let scale = 1.0 / (picks.len() * GENERATED * JOINTS) as f32;
         let params = &self.params;
         let sums =
@@ -44,7 +44,7 @@ impl Trainer {
         for shard in &self.shards[..sums.len()] {
             self.gradients.add(&shard.gradients);
         }
-        self.adam.step(&mut self.params, &self.gradients, learning_rate);
+        self.adam.step(&mut self.params, &self.gradients, learning_rate, weight_decay);
         sums.iter().sum::<f64>() * f64::from(scale)
     }
 

@@ -132,23 +132,33 @@ fn sequence_to_sequence_gradients_equal_finite_differences() {
     gradients_match_finite_differences(Mode::SequenceToSequence);
 }
 
-#[test]
-fn adam_moves_the_variables_as_candles_adamw_does() {
+/// Three steps of ours and of candle's AdamW from the same variables, with `weight_decay`.
+fn adam_matches_candle(weight_decay: f64) {
     let (vars, net) = network(2);
     let mut params = Params::from_vars(&vars).expect("params");
     let pairs = pairs(Mode::OneToMany, 4);
-    let settings = ParamsAdamW { lr: 0.01, weight_decay: 0.0, ..Default::default() };
+    let settings = ParamsAdamW { lr: 0.01, weight_decay, ..Default::default() };
     let mut candle_adam = AdamW::new(vars.all_vars(), settings).expect("adamw");
     let mut adam = Adam::default();
     for _ in 0..3 {
         candle_adam.backward_step(&candle_loss(&net, &pairs, Mode::OneToMany)).expect("step");
         let (_, grads) = ours(&params, &pairs);
-        adam.step(&mut params, &grads, 0.01);
+        adam.step(&mut params, &grads, 0.01, weight_decay);
     }
     let theirs = Params::from_vars(&vars).expect("params");
     for ((a, b), (name, _, _)) in params.slices().into_iter().zip(theirs.slices()).zip(NAMES) {
         for (k, (x, y)) in a.iter().zip(b).enumerate() {
-            assert!((x - y).abs() < 2e-5, "{name}[{k}]: {x} against candle's {y}");
+            assert!((x - y).abs() < 2e-5, "decay {weight_decay}: {name}[{k}]: {x} against candle's {y}");
         }
     }
+}
+
+#[test]
+fn adam_moves_the_variables_as_candles_adamw_does() {
+    adam_matches_candle(0.0);
+}
+
+#[test]
+fn weight_decay_shrinks_the_variables_as_candles_adamw_does() {
+    adam_matches_candle(0.5);
 }
