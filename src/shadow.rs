@@ -12,6 +12,7 @@ use graspflow_robot::{Arm, Pepper, ToolPoint, ARM_JOINTS};
 use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
+use graspflow_trials::percentile;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write as _;
 
@@ -43,9 +44,8 @@ pub fn parse(texts: &[String], kept: &Graph) -> Result<Vec<Override>> {
 }
 
 fn parse_one(text: &str, kept: &Graph) -> Result<Override> {
-    let bad = || format!("--shadow {text:?}: expected NODE.PARAM=VALUE");
-    let (target, value) = text.split_once('=').with_context(bad)?;
-    let (node, param) = target.split_once('.').with_context(bad)?;
+    let (node, param, value) = graspflow_launch::parse_override(text)
+        .with_context(|| format!("--shadow {text:?}: expected NODE.PARAM=VALUE"))?;
     let ids: Vec<&str> = kept.nodes.iter().map(|n| n.id.as_str()).collect();
     let Some(graph_node) = kept.nodes.iter().find(|n| n.id == node) else {
         bail!("--shadow {text:?}: node {node:?} is not kept, so it has no shadow; the kept nodes: {ids:?}");
@@ -59,8 +59,6 @@ fn parse_one(text: &str, kept: &Graph) -> Result<Override> {
             );
         }
     }
-    // As `--set` reads a value: a number, `true`, or else the text itself.
-    let value = serde_json::from_str(value).unwrap_or_else(|_| serde_json::Value::String(value.into()));
     Ok(Override { node: node.into(), param: param.into(), value })
 }
 
@@ -207,14 +205,6 @@ fn final_hand(trajectory: &JointTrajectory, pepper: &Pepper) -> Option<(Arm, nal
     Some((arm, pepper.torso_from_hand(arm, &angles, ToolPoint::NaoqiHand)))
 }
 
-/// The nearest-rank quantile `q` of `values`, NaN when there are none.
-fn quantile(values: &[f64], q: f64) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let rank = ((sorted.len() as f64 * q).ceil() as usize).clamp(1, sorted.len().max(1));
-    sorted.get(rank - 1).copied().unwrap_or(f64::NAN)
-}
-
 /// The table `replay --shadow` prints.
 pub fn render(diffs: &[TopicDiff], overrides: &[String]) -> String {
     let mut out =
@@ -245,15 +235,15 @@ fn detail_text(detail: &Detail) -> String {
         Detail::Choices { disagreements } => format!("{disagreements} arm choices differ"),
         Detail::Trajectories { final_hand_mm, largest_joint_rad, other_arm } => format!(
             "final hand position differs p50 {:.2} mm, max {:.2} mm; largest joint difference {:.4} rad{}",
-            quantile(final_hand_mm, 0.5),
-            quantile(final_hand_mm, 1.0),
+            percentile(final_hand_mm, 0.5),
+            percentile(final_hand_mm, 1.0),
             largest_joint_rad,
             if *other_arm > 0 { format!("; {other_arm} for the other arm") } else { String::new() }
         ),
         Detail::Timing { kept_inference_ms, shadow_inference_ms } => format!(
             "inference p50 {:.3} ms kept, {:.3} ms shadow",
-            quantile(kept_inference_ms, 0.5),
-            quantile(shadow_inference_ms, 0.5)
+            percentile(kept_inference_ms, 0.5),
+            percentile(shadow_inference_ms, 0.5)
         ),
     }
 }
@@ -270,14 +260,14 @@ pub fn to_json(diffs: &[TopicDiff]) -> serde_json::Value {
                 Detail::None => {}
                 Detail::Choices { disagreements } => entry["arm_disagreements"] = (*disagreements).into(),
                 Detail::Trajectories { final_hand_mm, largest_joint_rad, other_arm } => {
-                    entry["final_hand_mm_p50"] = quantile(final_hand_mm, 0.5).into();
-                    entry["final_hand_mm_max"] = quantile(final_hand_mm, 1.0).into();
+                    entry["final_hand_mm_p50"] = percentile(final_hand_mm, 0.5).into();
+                    entry["final_hand_mm_max"] = percentile(final_hand_mm, 1.0).into();
                     entry["largest_joint_rad"] = (*largest_joint_rad).into();
                     entry["other_arm"] = (*other_arm).into();
                 }
                 Detail::Timing { kept_inference_ms, shadow_inference_ms } => {
-                    entry["kept_inference_ms_p50"] = quantile(kept_inference_ms, 0.5).into();
-                    entry["shadow_inference_ms_p50"] = quantile(shadow_inference_ms, 0.5).into();
+                    entry["kept_inference_ms_p50"] = percentile(kept_inference_ms, 0.5).into();
+                    entry["shadow_inference_ms_p50"] = percentile(shadow_inference_ms, 0.5).into();
                 }
             }
             (d.topic.clone(), entry)

@@ -263,32 +263,24 @@ fn replay_without_keep_or_replace_proposes_the_nodes_the_recording_feeds() {
 
 /// `replay --shadow`: the kept selector and generator beside a copy running the un-augmented
 /// model, in lockstep on the committed demo recording; the report pairs their outputs by frame.
+/// `graspflow replay` of the demo recording with the kept selector and generator beside a shadow
+/// with `shadow`, and `extra` arguments.
+fn shadow_replay(shadow: &str, extra: &[&str]) -> Output {
+    let recording = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/grasp_sim_demo.mcap");
+    let mut args = vec!["replay", path(&recording), "--pipeline", "pipelines/grasp_sim.yaml"];
+    args.extend(["--keep", "selector,generator", "--shadow", shadow]);
+    args.extend(extra);
+    graspflow(&args, "graspflow replay --shadow")
+}
+
 #[test]
 fn a_shadow_replay_compares_another_model_on_the_recorded_inputs() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (_, dir) = scratch("shadow");
     let out = dir.join("shadow.mcap");
-    let recording = root.join("recordings/grasp_sim_demo.mcap");
-    let other_model = root.join("models/pepper-sim/original");
+    let other_model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/pepper-sim/original");
     let shadow = format!("generator.model={}", path(&other_model));
-    let args = [
-        "replay",
-        path(&recording),
-        "--pipeline",
-        "pipelines/grasp_sim.yaml",
-        "--keep",
-        "selector,generator",
-        "--lockstep",
-        "--check",
-        "--shadow",
-        &shadow,
-        "--run-dir",
-        path(&dir),
-        "-o",
-        path(&out),
-        "--json",
-    ];
-    let output = graspflow(&args, "graspflow replay --shadow");
+    let extra = ["--lockstep", "--check", "--run-dir", path(&dir), "-o", path(&out), "--json"];
+    let output = shadow_replay(&shadow, &extra);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(output.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
     assert!(stdout.contains("shadow (generator.model="), "{stdout}");
@@ -309,24 +301,12 @@ fn a_shadow_replay_compares_another_model_on_the_recorded_inputs() {
 
 #[test]
 fn a_shadow_of_a_node_not_kept_or_of_an_undeclared_parameter_is_refused_by_name() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let recording = root.join("recordings/grasp_sim_demo.mcap");
     for (shadow, said) in [
         ("detector.min_pixels=3", "node \"detector\" is not kept"),
         ("generator.modle=x", "declares no parameter \"modle\""),
         ("generator", "expected NODE.PARAM=VALUE"),
     ] {
-        let args = [
-            "replay",
-            path(&recording),
-            "--pipeline",
-            "pipelines/grasp_sim.yaml",
-            "--keep",
-            "selector,generator",
-            "--shadow",
-            shadow,
-        ];
-        let output = graspflow(&args, "graspflow replay --shadow");
+        let output = shadow_replay(shadow, &[]);
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert!(!output.status.success() && stderr.contains(said), "{shadow}: {stderr}");
     }

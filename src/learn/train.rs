@@ -8,7 +8,7 @@ use super::{
 };
 use anyhow::{bail, Context as _, Result};
 use graspflow_learn::augment::{Perturbation, SplitMix};
-use graspflow_learn::dataset::{split_by_image, split_by_position, Sample, Split, Trajectories};
+use graspflow_learn::dataset::{split_by_image, split_by_position, split_count, Sample, Split, Trajectories};
 use graspflow_learn::model::Mode;
 use graspflow_learn::store::{self, Architecture, ModelCard};
 use graspflow_learn::svm::{ArmSelector, SvmConfig};
@@ -238,7 +238,6 @@ fn validation_split(
     seed: u64,
 ) -> (Vec<usize>, Vec<usize>) {
     let chosen: Vec<usize> = train_set.iter().copied().filter(|i| samples[*i].arm == arm).collect();
-    let picked: Vec<Sample> = chosen.iter().map(|i| samples[*i].clone()).collect();
-    let Split { train, test } = split_by_image(&picked, VALIDATION_FRACTION, seed ^ 0x7a11d);
+    let Split { train, test } = split_count(chosen.len(), VALIDATION_FRACTION, seed ^ 0x7a11d);
     (train.iter().map(|k| chosen[*k]).collect(), test.iter().map(|k| chosen[*k]).collect())
 }

@@ -22,6 +22,7 @@ mod validate;
 
 pub use diagnostic::{Diagnostic, PipelineError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
+pub use overrides::parse as parse_override;
 pub use raw::{OnExit, RestartPolicy};
 pub use registry::{registry_dir, RunningNode, RunningPipeline};
 pub use rendezvous::free_local_endpoint;

@@ -18,12 +18,18 @@ pub fn apply(raw: &mut RawPipeline, overrides: &[String]) -> Result<(), Vec<Diag
     }
 }
 
+/// `node.param=value` split into its node, parameter and value, the value read as YAML (`3`,
+/// `true`, `grid`: text that is not YAML stays text); `None` without the `.` and the `=`.
+pub fn parse(text: &str) -> Option<(&str, &str, serde_json::Value)> {
+    let (target, value) = text.split_once('=')?;
+    let (node_id, param) = target.split_once('.')?;
+    let value = serde_saphyr::from_str(value).unwrap_or_else(|_| serde_json::Value::String(value.into()));
+    Some((node_id, param, value))
+}
+
 fn apply_one(raw: &mut RawPipeline, text: &str) -> Result<(), Diagnostic> {
-    let bad = || usage(format!("--set {text:?}: expected node.param=value"));
-    let (target, value) = text.split_once('=').ok_or_else(bad)?;
-    let (node_id, param) = target.split_once('.').ok_or_else(bad)?;
-    let value: serde_json::Value =
-        serde_saphyr::from_str(value).unwrap_or_else(|_| serde_json::Value::String(value.into()));
+    let (node_id, param, value) =
+        parse(text).ok_or_else(|| usage(format!("--set {text:?}: expected node.param=value")))?;
     let node = raw
         .nodes
         .iter_mut()

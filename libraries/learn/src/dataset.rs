@@ -81,12 +81,17 @@ pub struct Split {
 
 /// A seeded split by image: `test_fraction` of the images are held out.
 pub fn split_by_image(samples: &[Sample], test_fraction: f64, seed: u64) -> Split {
-    let mut order: Vec<usize> = (0..samples.len()).collect();
+    split_count(samples.len(), test_fraction, seed)
+}
+
+/// [`split_by_image`] of `count` items, by index.
+pub fn split_count(count: usize, test_fraction: f64, seed: u64) -> Split {
+    let mut order: Vec<usize> = (0..count).collect();
     let mut rng = SplitMix(seed);
     for i in (1..order.len()).rev() {
         order.swap(i, rng.below(i + 1));
     }
-    let test_count = (samples.len() as f64 * test_fraction).round() as usize;
+    let test_count = (count as f64 * test_fraction).round() as usize;
     let mut test = order[..test_count].to_vec();
     let mut train = order[test_count..].to_vec();
     test.sort_unstable();
