@@ -20,6 +20,7 @@ macro_rules! builtin {
 
 pub const PIPELINES: &[Builtin] = &[
     builtin!("grasp_sim"),
+    builtin!("grasp_sim_two_hosts"),
     builtin!("grasp_pepper"),
     builtin!("sim_detect"),
     builtin!("sim_camera"),
@@ -92,8 +93,9 @@ pub struct PipelinesArgs {
 impl PipelinesArgs {
     pub fn run(self) -> Result<()> {
         let Some(name) = self.name else {
+            let width = PIPELINES.iter().map(|p| p.name.len()).max().unwrap_or(0);
             for pipeline in PIPELINES {
-                println!("{:<14} {}", pipeline.name, pipeline.summary());
+                println!("{:<width$} {}", pipeline.name, pipeline.summary());
             }
             return Ok(());
         };

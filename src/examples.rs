@@ -141,6 +141,13 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
             kinds: vec![TRACE_RECEIVED, TRACE_PUBLISHED],
             monotonic_nanos: vec![81_000_000_000, 81_000_076_000],
         })?,
+        one(LauncherStatus {
+            host: "robot".into(),
+            pipeline: "grasp-sim-two-hosts".into(),
+            state: LAUNCHER_RUNNING.into(),
+            reason: String::new(),
+            stamp_nanos: 1_765_000_000_000_000_000,
+        })?,
     ])
 }
 

@@ -3,6 +3,7 @@
 use crate::args::seconds;
 use crate::builtin::load;
 use anyhow::{bail, Result};
+use graspflow_launch::hosts::HostSummary;
 use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC};
 use graspflow_launch::{Graph, RunOptions, StopReason};
 use std::fmt::Write as _;
@@ -117,6 +118,10 @@ pub struct RunArgs {
     /// Where the rendezvous listens, instead of `bus.zenoh.listen` (default: a free loopback port).
     #[arg(long, value_name = "ENDPOINT")]
     listen: Option<String>,
+    /// Where another host's launcher listens (its `--listen`), instead of `bus.zenoh.connect`;
+    /// repeat for several.
+    #[arg(long, value_name = "ENDPOINT")]
+    connect: Vec<String>,
     /// Folder under which each run keeps its node specs and logs.
     #[arg(long, default_value = "runs")]
     run_dir: PathBuf,
@@ -145,11 +150,19 @@ impl RunArgs {
         if let Some(listen) = &self.listen {
             graph.bus.zenoh.listen = vec![listen.clone()];
         }
+        if !self.connect.is_empty() {
+            graph.bus.zenoh.connect.clone_from(&self.connect);
+        }
+        let declared = graph.nodes.len();
         if let Some(file) = &self.record {
             graph = crate::record_cmds::with_recorder(graph, file, &self.record_topics)?;
         }
         if let Some(address) = &self.view {
             graph = with_viewer(graph, address)?;
+        }
+        // Taps run where they were asked for.
+        for tap in &mut graph.nodes[declared..] {
+            tap.host.clone_from(&self.host);
         }
         let summary = graspflow_launch::run(&graph, &self.options(&graph)?)?;
         print_summary(&graph, &summary);
@@ -157,7 +170,7 @@ impl RunArgs {
         if stages.frames > 0 {
             print!("hop trace: {}", stages.render());
         }
-        print_reports(&summary.reports, &stages, self.json);
+        print_reports(&summary.reports, &stages, &summary.hosts, self.json);
         if let StopReason::NodeFailed { id, status } = summary.reason {
             bail!(
                 "node {id} failed ({status}) and may not be restarted again; see {}",
@@ -192,10 +205,17 @@ pub fn with_viewer(graph: Graph, address: &str) -> Result<Graph> {
 }
 
 fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
-    println!("run {:?} ended: {}", graph.name, describe(&summary.reason));
+    println!("run {:?} ended: {}", graph.name, summary.reason);
     println!("  {:<16} {:>6}  last exit", "node", "starts");
     for node in &summary.nodes {
         println!("  {:<16} {:>6}  {}", node.id, node.starts, node.last_exit.as_deref().unwrap_or("-"));
+    }
+    for host in &summary.hosts {
+        let ended = host.ended.as_deref().map_or(String::new(), |why| format!(", ended: {why}"));
+        println!(
+            "  host {}: clock offset {:+.2} ms, went away {} times{ended}",
+            host.host, host.clock_offset_ms, host.went_away
+        );
     }
     println!("  logs and specs: {}", summary.run_dir.display());
 }
@@ -203,7 +223,12 @@ fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
 /// when one node wrote one, else an object of reports by node id, with the hop trace's stages
 /// as `latency_stages_ms` when frames were traced.
-fn print_reports(reports: &[(String, serde_json::Value)], stages: &StageTable, json: bool) {
+fn print_reports(
+    reports: &[(String, serde_json::Value)],
+    stages: &StageTable,
+    hosts: &[HostSummary],
+    json: bool,
+) {
     for (id, report) in reports {
         println!("report of node {id}:");
         match report.as_object() {
@@ -216,7 +241,11 @@ fn print_reports(reports: &[(String, serde_json::Value)], stages: &StageTable, j
             [(_, report)] => report.clone(),
             _ => serde_json::Value::Object(reports.iter().cloned().collect()),
         };
-        println!("{}", with_stages(line, stages));
+        let mut line = with_stages(line, stages);
+        if let (Some(fields), false) = (line.as_object_mut(), hosts.is_empty()) {
+            fields.insert("hosts".into(), serde_json::json!(hosts));
+        }
+        println!("{line}");
     }
 }
 
@@ -232,16 +261,5 @@ fn show(value: &serde_json::Value) -> String {
         serde_json::Value::Number(n) if n.is_f64() => format!("{:.3}", n.as_f64().unwrap_or_default()),
         serde_json::Value::String(text) => text.clone(),
         other => other.to_string(),
-    }
-}
-
-fn describe(reason: &StopReason) -> String {
-    match reason {
-        StopReason::Shutdown { id } => format!("node {id} finished (on_exit: shutdown)"),
-        StopReason::SourcesFinished => "every source node finished".into(),
-        StopReason::AllExited => "every node exited".into(),
-        StopReason::Duration => "the --for duration passed".into(),
-        StopReason::Signal => "stopped by a signal".into(),
-        StopReason::NodeFailed { id, .. } => format!("node {id} failed"),
     }
 }

@@ -207,6 +207,23 @@ float64 max_tracking_error_rad
     };
 }
 
+macro_rules! launcher_status_msg {
+    () => {
+        "\
+# A launcher's word to the launchers of the same pipeline on other hosts (`graspflow run --host`):
+# sent twice a second while it runs, and once more when it ends.
+string host
+string pipeline
+# running, or ended
+string state
+# Why it ended; empty while it runs.
+string reason
+# Its wall clock (CLOCK_REALTIME) when it sent this, nanoseconds since the epoch.
+int64 stamp_nanos
+"
+    };
+}
+
 /// The `MSG:` sections that follow a type's own text in a `ros2msg` schema.
 macro_rules! trace_events_msg {
     () => {

@@ -247,3 +247,26 @@ impl Message for TraceEvents {
     const TYPE_NAME: &'static str = "graspflow_msgs/msg/TraceEvents";
     const DEFINITION: &'static str = trace_events_msg!();
 }
+
+/// [`LauncherStatus::state`] while the launcher runs.
+pub const LAUNCHER_RUNNING: &str = "running";
+/// [`LauncherStatus::state`] when it ends.
+pub const LAUNCHER_ENDED: &str = "ended";
+
+/// A launcher's word to the launchers of the same pipeline on other hosts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LauncherStatus {
+    pub host: String,
+    pub pipeline: String,
+    /// [`LAUNCHER_RUNNING`] or [`LAUNCHER_ENDED`].
+    pub state: String,
+    /// Why it ended; empty while it runs.
+    pub reason: String,
+    /// Its wall clock when it sent this, nanoseconds since the epoch.
+    pub stamp_nanos: i64,
+}
+
+impl Message for LauncherStatus {
+    const TYPE_NAME: &'static str = "graspflow_msgs/msg/LauncherStatus";
+    const DEFINITION: &'static str = launcher_status_msg!();
+}

@@ -33,7 +33,7 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 19] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 20] = type_infos![
     std_msgs::Header,
     std_msgs::Bool,
     sensor_msgs::Image,
@@ -53,6 +53,7 @@ pub static ALL_TYPES: [TypeInfo; 19] = type_infos![
     visualization_msgs::Marker,
     foxglove_msgs::ImageAnnotations,
     graspflow_msgs::TraceEvents,
+    graspflow_msgs::LauncherStatus,
 ];
 
 /// The type with this ROS 2 name (`sensor_msgs/msg/Image`).
@@ -144,6 +145,10 @@ macro_rules! with_message_type {
             }
             "graspflow_msgs/msg/TraceEvents" => {
                 type $T = $crate::graspflow_msgs::TraceEvents;
+                $body
+            }
+            "graspflow_msgs/msg/LauncherStatus" => {
+                type $T = $crate::graspflow_msgs::LauncherStatus;
                 $body
             }
             _ => $unknown,

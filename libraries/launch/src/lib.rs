@@ -11,6 +11,7 @@
 pub mod backend;
 mod diagnostic;
 mod graph;
+pub mod hosts;
 mod overrides;
 mod process;
 pub mod raw;

@@ -57,7 +57,8 @@ pub struct RawNode {
     pub outputs: BTreeMap<String, RawPort>,
     #[serde(default)]
     pub restart: RawRestart,
-    /// The host that runs this node (`graspflow run --host NAME`); any host when absent.
+    /// The host that runs this node: `graspflow run --host NAME` starts the nodes of host NAME and
+    /// refuses a pipeline with a node that names none; a run without `--host` starts every node.
     pub host: Option<String>,
     /// What its clean exit does to the run: `continue` (default) or `shutdown`, which ends the
     /// whole run (as `on_exit=Shutdown()` does in `ros2 launch`); e.g. an experiment driver.

@@ -3,6 +3,7 @@
 //! period, then removal of the shared memory of any node that died without cleaning up.
 
 use crate::graph::{Graph, GraphNode};
+use crate::hosts::{HostSummary, Hosts};
 use crate::process::{spawn, NodeProcess};
 use crate::raw::{OnExit, RestartPolicy};
 use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, RunningPipeline};
@@ -61,6 +62,25 @@ pub enum StopReason {
         id: String,
         status: String,
     },
+    /// The launcher of another host of the pipeline ended ([`crate::hosts`]).
+    HostEnded {
+        host: String,
+        reason: String,
+    },
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Shutdown { id } => write!(f, "node {id} finished (on_exit: shutdown)"),
+            Self::SourcesFinished => f.write_str("every source node finished"),
+            Self::AllExited => f.write_str("every node exited"),
+            Self::Duration => f.write_str("the --for duration passed"),
+            Self::Signal => f.write_str("stopped by a signal"),
+            Self::NodeFailed { id, .. } => write!(f, "node {id} failed"),
+            Self::HostEnded { host, reason } => write!(f, "host {host} ended: {reason}"),
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -80,6 +100,8 @@ pub struct RunSummary {
     pub stale_iceoryx2_nodes_removed: u64,
     /// The nodes' hop-trace batches ([`crate::trace`]), empty when `bus.trace` is off.
     pub trace: Vec<TraceEvents>,
+    /// The other hosts of the pipeline this launcher heard of (with `--host`).
+    pub hosts: Vec<HostSummary>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -90,6 +112,8 @@ pub enum LaunchError {
     Spawn { id: String, source: std::io::Error },
     #[error("no node of this pipeline runs on host {0:?}")]
     NoNodes(String),
+    #[error("under --host {host} every node must name its host, and {nodes} name none: give them `host:`, or run without --host to start every node on this machine")]
+    Unassigned { host: String, nodes: String },
     #[error("cannot install the signal handlers: {0}")]
     Signals(std::io::Error),
     #[error("the pipeline's zenoh rendezvous: {0}")]
@@ -129,6 +153,10 @@ pub fn run_until(
     let mut registration =
         Registration::create(&options.registry, entry(graph, options, router.endpoints()))?;
     let mut trace = graph.bus.trace.then(|| TraceCollector::start(&graph.bus, router.endpoints())).flatten();
+    let mut hosts = options
+        .host
+        .as_deref()
+        .and_then(|host| Hosts::start(&graph.bus, router.endpoints(), host, &graph.name));
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -141,6 +169,10 @@ pub fn run_until(
         if let Some(reason) = tick(&mut nodes, options, width, &stop, deadline)? {
             break reason;
         }
+        if let Some((host, reason)) = hosts.as_mut().and_then(Hosts::poll) {
+            tracing::info!(%host, "ended ({reason}); ending this host's nodes");
+            break StopReason::HostEnded { host, reason };
+        }
         refresh(&mut registration, &nodes);
         if let Some(trace) = trace.as_mut() {
             trace.take_waiting();
@@ -149,6 +181,9 @@ pub fn run_until(
     };
     if reason == StopReason::SourcesFinished {
         linger(&mut nodes, options, width, &stop)?;
+    }
+    if let Some(hosts) = hosts.as_mut() {
+        hosts.say_ended(&reason.to_string());
     }
     shutdown(&mut nodes, options.grace);
     if let Some(trace) = trace.as_mut() {
@@ -163,6 +198,7 @@ pub fn run_until(
         run_dir: options.run_dir.clone(),
         stale_iceoryx2_nodes_removed: removed,
         trace: trace.map(TraceCollector::into_batches).unwrap_or_default(),
+        hosts: hosts.as_ref().map(Hosts::summaries).unwrap_or_default(),
     })
 }
 
@@ -234,6 +270,7 @@ fn prepare<'g>(
     let bus = node_bus(&graph.bus, rendezvous);
     let dir = &options.run_dir;
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    check_assigned(graph, options.host.as_deref())?;
     let nodes: Vec<&GraphNode> = graph.nodes_on(options.host.as_deref()).collect();
     if nodes.is_empty() {
         return Err(LaunchError::NoNodes(options.host.clone().unwrap_or_default()));
@@ -263,6 +300,17 @@ fn prepare<'g>(
             })
         })
         .collect()
+}
+
+/// Under `--host`, a node that names no host would run nowhere: refused, naming them.
+fn check_assigned(graph: &Graph, host: Option<&str>) -> Result<(), LaunchError> {
+    let Some(host) = host else { return Ok(()) };
+    let unassigned: Vec<&str> =
+        graph.nodes.iter().filter(|n| n.host.is_none()).map(|n| n.id.as_str()).collect();
+    if unassigned.is_empty() {
+        return Ok(());
+    }
+    Err(LaunchError::Unassigned { host: host.to_string(), nodes: unassigned.join(", ") })
 }
 
 fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), LaunchError> {

@@ -1,0 +1,118 @@
+# The main job (pipelines/grasp_sim.yaml) split across two machines, as it runs with a real robot:
+# `robot` runs what must sit beside the arm (the simulated Pepper, its camera, the gaze loop and the
+# executor with its watchdog and e-stop); `workstation` runs the perception and learning nodes and
+# the trials driver. Topics that stay on one host take iceoryx2 shared memory (`backend: auto`);
+# those that cross go over the zenoh link between the two launchers' routers.
+#
+#   robot$       graspflow run pipelines/grasp_sim_two_hosts.yaml --host robot --listen tcp/0.0.0.0:7447
+#   workstation$ graspflow run pipelines/grasp_sim_two_hosts.yaml --host workstation --connect tcp/ROBOT:7447
+#
+# Either host's end (the trials finished, or Ctrl-C) ends the other; see README "Two machines".
+name: grasp-sim-two-hosts
+bus:
+  prefix: grasp-sim-2h
+  zenoh:
+    multicast_scouting: false
+nodes:
+  - id: pepper
+    host: robot
+    program: pepper_sim
+    params: {fps: 30, seed: 0}
+    inputs:
+      joint_commands: {topic: /joint_commands}
+      head_commands: {topic: /head_commands}
+      scene: {topic: /sim/scene}
+    outputs:
+      image: {topic: /sim/image}
+      joint_states: {topic: /joint_states}
+      grasp_result: {topic: /grasp_result}
+      scene_markers: {topic: /sim/markers}
+  - id: camera
+    host: robot
+    program: camera
+    params: {source: sim}
+    inputs:
+      input: {topic: /sim/image, queue: keep_latest}
+    outputs:
+      image: {topic: /camera/image}
+      camera_info: {topic: /camera/camera_info}
+  - id: detector
+    host: workstation
+    program: marker_detector
+    inputs:
+      image: {topic: /camera/image, queue: keep_latest}
+    outputs:
+      detection: {topic: /marker}
+  - id: gaze
+    host: robot
+    program: gaze
+    inputs:
+      request: {topic: /grasp_request}
+      detection: {topic: /marker}
+      joint_states: {topic: /joint_states}
+    outputs:
+      head_commands: {topic: /head_commands}
+      ready: {topic: /gaze/ready}
+      status: {topic: /gaze/status}
+  - id: selector
+    host: workstation
+    program: arm_selector
+    inputs:
+      detection: {topic: /gaze/ready}
+      joint_states: {topic: /joint_states}
+    outputs:
+      choice: {topic: /arm_choice}
+  - id: generator
+    host: workstation
+    program: trajectory_generator
+    params: {duration_secs: 2.5}
+    inputs:
+      choice: {topic: /arm_choice, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+    outputs:
+      trajectory: {topic: /trajectory}
+      timing: {topic: /trajectory/timing}
+  - id: executor
+    host: robot
+    program: executor
+    params: {close_hand_to: 0.02, settle_secs: 0.0}
+    inputs:
+      trajectory: {topic: /trajectory, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+      grasp_request: {topic: /grasp_request}
+      estop: {topic: /estop, external: true}
+    outputs:
+      joint_commands: {topic: /joint_commands}
+      status: {topic: /execution/status}
+  - id: trials
+    host: workstation
+    program: trials
+    params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.2}
+    on_exit: shutdown
+    inputs:
+      grasp_result: {topic: /grasp_result}
+      status: {topic: /execution/status}
+      timing: {topic: /trajectory/timing}
+      gaze: {topic: /gaze/status}
+    outputs:
+      scene: {topic: /sim/scene}
+      grasp_request: {topic: /grasp_request}
+  # What viewers draw (Foxglove with --view, `graspflow mcap render`); nothing robot-side reads it.
+  - id: robot_state
+    host: robot
+    program: robot_state_publisher
+    inputs:
+      joint_states: {topic: /joint_states}
+    outputs:
+      tf: {topic: /tf}
+      tf_static: {topic: /tf_static}
+      robot_description: {topic: /robot_description}
+  - id: markers
+    host: workstation
+    program: grasp_markers
+    inputs:
+      detection: {topic: /marker}
+      trajectory: {topic: /trajectory}
+    outputs:
+      annotations: {topic: /camera/annotations}
+      hand_path: {topic: /trajectory/hand_path}
