@@ -4,6 +4,7 @@
 mod args;
 mod builtin;
 mod catalog_cmds;
+mod certs_cmd;
 mod child;
 mod doctor;
 mod examples;
@@ -55,6 +56,9 @@ enum Command {
     #[command(subcommand)]
     Sim(sim_cmds::SimCommand),
     Doctor(doctor::DoctorArgs),
+    #[command(subcommand)]
+    Certs(certs_cmd::CertsCommand),
+    Acl(certs_cmd::AclArgs),
     Schema(catalog_cmds::SchemaArgs),
     Types(catalog_cmds::TypesArgs),
     Nodes(catalog_cmds::NodesArgs),
@@ -89,6 +93,7 @@ impl Command {
                 | Self::Schema(_)
                 | Self::Graph(_)
                 | Self::Validate(_)
+                | Self::Acl(_)
                 | Self::Mcap(record_cmds::McapCommand::Info { .. })
         )
     }
@@ -121,6 +126,8 @@ fn run(command: Command) -> Result<ExitCode> {
         Command::Eval(args) => args.run()?,
         Command::Sim(command) => command.run()?,
         Command::Doctor(args) => args.run()?,
+        Command::Certs(command) => command.run()?,
+        Command::Acl(args) => args.run()?,
         Command::Schema(args) => args.run(),
         Command::Types(args) => args.run()?,
         Command::Nodes(args) => args.run(),

@@ -122,6 +122,10 @@ pub struct RunArgs {
     /// repeat for several.
     #[arg(long, value_name = "ENDPOINT")]
     connect: Vec<String>,
+    /// Mutual TLS between the hosts with the certificates in DIR (`graspflow certs init`), instead
+    /// of `bus.zenoh.tls`; access control is derived from the graph (`graspflow acl`).
+    #[arg(long, value_name = "DIR")]
+    certs: Option<PathBuf>,
     /// Folder under which each run keeps its node specs and logs.
     #[arg(long, default_value = "runs")]
     run_dir: PathBuf,
@@ -152,6 +156,9 @@ impl RunArgs {
         }
         if !self.connect.is_empty() {
             graph.bus.zenoh.connect.clone_from(&self.connect);
+        }
+        if let Some(dir) = &self.certs {
+            graph.bus.zenoh.tls = Some(graspflow_transport::ZenohTls { dir: dir.clone(), identity: None });
         }
         let declared = graph.nodes.len();
         if let Some(file) = &self.record {

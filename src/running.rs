@@ -5,7 +5,7 @@
 
 use anyhow::{bail, Result};
 use graspflow_launch::RunningPipeline;
-use graspflow_transport::{Bus, BusConfig, Iceoryx2Config, ZenohMode};
+use graspflow_transport::{Bus, BusConfig, Iceoryx2Config, ZenohMode, ZenohTls};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -20,6 +20,12 @@ pub struct Target {
     /// Connect to this rendezvous instead of asking the registry (another host's launcher).
     #[arg(long, value_name = "ENDPOINT", requires = "prefix")]
     connect: Option<String>,
+    /// With --connect to a `tls/` endpoint: the certificates folder (`graspflow certs init`).
+    #[arg(long, value_name = "DIR", requires_all = ["connect", "identity"])]
+    certs: Option<std::path::PathBuf>,
+    /// With --certs: the certificate to present (the operator's, to publish).
+    #[arg(long, requires = "certs")]
+    identity: Option<String>,
 }
 
 /// A graph to connect to: its prefix, rendezvous and iceoryx2 capacities.
@@ -30,6 +36,8 @@ pub struct Found {
     pub iceoryx2: Iceoryx2Config,
     /// The registry's entry, when the graph was found there.
     pub running: Option<RunningPipeline>,
+    /// The certificate to present, reaching another host over mutual TLS.
+    pub tls: Option<ZenohTls>,
 }
 
 impl Found {
@@ -39,6 +47,7 @@ impl Found {
             endpoints: running.endpoints.clone(),
             iceoryx2: running.iceoryx2.clone(),
             running: Some(running),
+            tls: None,
         }
     }
 
@@ -49,6 +58,7 @@ impl Found {
             endpoints: graph.bus.zenoh.listen.clone(),
             iceoryx2: graph.bus.iceoryx2.clone(),
             running: None,
+            tls: None,
         }
     }
 
@@ -59,6 +69,7 @@ impl Found {
         config.zenoh.mode = ZenohMode::Client;
         config.zenoh.connect = self.endpoints.clone();
         config.zenoh.multicast_scouting = false;
+        config.zenoh.tls.clone_from(&self.tls);
         Bus::new(format!("{name}-{}", std::process::id()), config)
     }
 }
@@ -73,6 +84,7 @@ impl Target {
                 endpoints: vec![connect.clone()],
                 iceoryx2,
                 running: None,
+                tls: self.certs.clone().map(|dir| ZenohTls { dir, identity: self.identity.clone() }),
             });
         }
         self.pick(self.candidates()?)

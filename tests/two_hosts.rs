@@ -136,3 +136,111 @@ fn a_host_run_refuses_nodes_that_name_no_host() {
     assert!(text.contains("under --host robot every node must name its host, and pepper, camera"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A TCP port on loopback that was free a moment ago.
+fn free_port() -> u16 {
+    std::net::TcpListener::bind(("127.0.0.1", 0)).and_then(|l| l.local_addr()).expect("a free port").port()
+}
+
+/// `graspflow topic pub` from outside the graph, as `identity` (or with no certificate).
+fn intrude(
+    endpoint: &str,
+    prefix: &str,
+    certs: &Path,
+    identity: Option<&str>,
+    topic: &str,
+    ty: &str,
+    json: &str,
+) -> bool {
+    let mut command = Command::new(GRASPFLOW);
+    command.args([
+        "topic",
+        "pub",
+        topic,
+        ty,
+        json,
+        "--times",
+        "3",
+        "--rate",
+        "10",
+        "--connect",
+        endpoint,
+        "--prefix",
+        prefix,
+    ]);
+    if let Some(identity) = identity {
+        command.arg("--certs").arg(certs).args(["--identity", identity]);
+    }
+    let child = command.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("graspflow topic pub");
+    common::finish(child, "graspflow topic pub", Duration::from_secs(60)).status.success()
+}
+
+#[test]
+fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
+    let (dir, prefix) = scratch("2h-tls");
+    let (pipeline, _) = isolated(&dir, &prefix);
+    let certs = dir.join("certs");
+    let made = Command::new(GRASPFLOW)
+        .args(["certs", "init", "--hosts", "robot,workstation", "--operator", "operator", "--out"])
+        .arg(&certs)
+        .output()
+        .expect("certs init");
+    assert!(made.status.success(), "{}", text(&made));
+    let endpoint = format!("tls/127.0.0.1:{}", free_port());
+    let certs_dir = certs.to_str().expect("a UTF-8 path");
+    let robot = launcher(&pipeline, &dir, "robot", &["--certs", certs_dir, "--listen", &endpoint]);
+    let workstation = launcher(
+        &pipeline,
+        &dir,
+        "workstation",
+        &["--certs", certs_dir, "--connect", &endpoint, "--set", "trials.count=8", "--json"],
+    );
+    wait_for_log(&dir.join("runs"), "trials.log", "success");
+
+    let no_certificate =
+        intrude(&endpoint, &prefix, &certs, None, "/estop", "std_msgs/msg/Bool", r#"{"data": true}"#);
+    assert!(!no_certificate, "a client without a certificate reached the robot's router");
+    // Allowed to connect, not to publish these: the operator publishes no trajectory, and only the
+    // operator may release (or set) the e-stop. The workstation does publish trajectories: its
+    // bogus one reaches the executor, which rejects it by name.
+    let trajectory = |name: &str| format!(r#"{{"joint_names": ["{name}"]}}"#);
+    let (to_trajectory, ty) = ("/trajectory", "trajectory_msgs/msg/JointTrajectory");
+    let operator =
+        intrude(&endpoint, &prefix, &certs, Some("operator"), to_trajectory, ty, &trajectory("DENIED"));
+    let release = intrude(
+        &endpoint,
+        &prefix,
+        &certs,
+        Some("workstation"),
+        "/estop",
+        "std_msgs/msg/Bool",
+        r#"{"data": false}"#,
+    );
+    let allowed =
+        intrude(&endpoint, &prefix, &certs, Some("workstation"), to_trajectory, ty, &trajectory("ALLOWED"));
+    assert!(
+        operator && release && allowed,
+        "a client with a certificate could not connect while the trials ran"
+    );
+
+    let workstation = common::finish(workstation, "the workstation's launcher", DEADLINE);
+    let robot = common::finish(robot, "the robot's launcher", DEADLINE);
+    let robot_text = text(&robot);
+    assert!(workstation.status.success(), "workstation: {}", text(&workstation));
+    assert!(robot.status.success(), "robot: {robot_text}");
+    let stdout = String::from_utf8_lossy(&workstation.stdout);
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
+        .expect("the last line is the JSON report");
+    assert!(report["successes"].as_u64().is_some_and(|n| n >= 6), "at most two of 8 may fail: {report}");
+    let executor = std::fs::read_dir(dir.join("runs"))
+        .expect("runs")
+        .flatten()
+        .find_map(|run| std::fs::read_to_string(run.path().join("executor.log")).ok())
+        .expect("executor.log");
+    assert!(
+        executor.contains("ALLOWED"),
+        "the granted identity's trajectory reached the executor: {executor}"
+    );
+    assert!(!executor.contains("DENIED"), "the operator's trajectory reached the executor: {executor}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

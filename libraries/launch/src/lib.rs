@@ -8,7 +8,9 @@
 //! `external`), type mismatches between publisher and subscriber, and bad values (negative
 //! backoff, unknown backend, a queue of 0).
 
+pub mod acl;
 pub mod backend;
+pub mod certs;
 mod diagnostic;
 mod graph;
 pub mod hosts;

@@ -1,7 +1,11 @@
-//! The launcher's zenoh router, the rendezvous its nodes (and taps) connect to.
+//! The launcher's zenoh router, the rendezvous its nodes (and taps) connect to. With mutual TLS
+//! (`bus.zenoh.tls`), the router listens for its nodes and taps on a loopback TCP port and for
+//! the other hosts on the pipeline's `tls/` endpoints, presents the host's certificate, and
+//! enforces the access control [`crate::acl`] derives from the graph.
 
+use crate::graph::Graph;
 use crate::supervise::LaunchError;
-use graspflow_transport::{BusConfig, NodeLinks, ZenohConfig, ZenohMode, ZenohRouter};
+use graspflow_transport::{BusConfig, NodeLinks, ZenohConfig, ZenohMode, ZenohRouter, ZenohTls};
 
 /// Where a node peer listens for the other nodes of its host: loopback, a port of the system's
 /// choosing.
@@ -11,27 +15,66 @@ const DIRECT_LISTEN: &str = "tcp/127.0.0.1:0";
 /// the probe and the router's bind).
 const PORT_ATTEMPTS: usize = 5;
 
+/// The launcher's router and where its own nodes and taps reach it.
+pub(crate) struct Rendezvous {
+    pub router: ZenohRouter,
+    pub local: Vec<String>,
+}
+
 /// The launcher's router, listening where the pipeline's `bus.zenoh.listen` says, or on a free
 /// loopback port (taps find it through the registry), so that several graphs run side by side.
-pub(crate) fn start_router(zenoh: &ZenohConfig) -> Result<ZenohRouter, LaunchError> {
-    if !zenoh.listen.is_empty() {
-        return Ok(ZenohRouter::start(zenoh)?);
+pub(crate) fn start_router(graph: &Graph, host: Option<&str>) -> Result<Rendezvous, LaunchError> {
+    let zenoh = &graph.bus.zenoh;
+    if let Some(tls) = &zenoh.tls {
+        return start_tls_router(graph, tls, host);
     }
+    if !zenoh.listen.is_empty() {
+        return Ok(Rendezvous { router: ZenohRouter::start(zenoh)?, local: zenoh.listen.clone() });
+    }
+    on_free_port(zenoh, &[])
+}
+
+/// A router on a free loopback port, beside the endpoints `beside` (for other hosts).
+fn on_free_port(zenoh: &ZenohConfig, beside: &[String]) -> Result<Rendezvous, LaunchError> {
     let mut attempt = 1;
     loop {
-        let config = ZenohConfig {
-            listen: vec![free_local_endpoint()
-                .map_err(|source| LaunchError::Io { path: "127.0.0.1:0".into(), source })?],
-            ..zenoh.clone()
-        };
+        let local =
+            free_local_endpoint().map_err(|source| LaunchError::Io { path: "127.0.0.1:0".into(), source })?;
+        let config = ZenohConfig { listen: [vec![local.clone()], beside.to_vec()].concat(), ..zenoh.clone() };
         match ZenohRouter::start(&config) {
             Err(err) if attempt < PORT_ATTEMPTS => {
                 tracing::debug!("rendezvous {:?}: {err}; trying another port", config.listen);
                 attempt += 1;
             }
-            result => return Ok(result?),
+            result => return Ok(Rendezvous { router: result?, local: vec![local] }),
         }
     }
+}
+
+fn start_tls_router(graph: &Graph, tls: &ZenohTls, host: Option<&str>) -> Result<Rendezvous, LaunchError> {
+    let tls_error = |reason: String| LaunchError::Tls { dir: tls.dir.display().to_string(), reason };
+    let host = host.ok_or_else(|| {
+        tls_error("mutual TLS needs --host NAME: the launcher presents the host's certificate".into())
+    })?;
+    let zenoh = &graph.bus.zenoh;
+    if let Some(plain) = zenoh.listen.iter().chain(&zenoh.connect).find(|e| !e.starts_with("tls/")) {
+        return Err(tls_error(format!(
+            "endpoint {plain} is not TLS: with bus.zenoh.tls the links between hosts are tls/HOST:PORT"
+        )));
+    }
+    let identities = crate::certs::Identities::read(&tls.dir).map_err(tls_error)?;
+    if !identities.hosts.iter().any(|h| h == host) {
+        return Err(tls_error(format!(
+            "no certificate for host {host} (it has {})",
+            identities.hosts.join(", ")
+        )));
+    }
+    let config = ZenohConfig {
+        tls: Some(ZenohTls { identity: Some(host.to_string()), ..tls.clone() }),
+        access_control: Some(crate::acl::rules(graph, host, identities.operator.as_deref())),
+        ..zenoh.clone()
+    };
+    on_free_port(&config, &zenoh.listen)
 }
 
 /// A TCP endpoint on loopback whose port was free a moment ago.
@@ -43,12 +86,16 @@ pub fn free_local_endpoint() -> std::io::Result<String> {
 /// Nodes connect to their launcher's router, as peers that then link to each other directly
 /// (`node_links: direct`) or as its clients (`router`); the routers reach each other (another
 /// host's launcher) through the pipeline's `connect` endpoints.
+/// With access control, every node is a client (a direct link between two peers would bypass
+/// the router's rules) and reaches the router over loopback, without TLS.
 pub(crate) fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
     let mut bus = bus.clone();
-    (bus.zenoh.mode, bus.zenoh.listen) = match bus.zenoh.node_links {
+    let links = if bus.zenoh.tls.is_some() { NodeLinks::Router } else { bus.zenoh.node_links };
+    (bus.zenoh.mode, bus.zenoh.listen) = match links {
         NodeLinks::Direct => (ZenohMode::Peer, vec![DIRECT_LISTEN.to_string()]),
         NodeLinks::Router => (ZenohMode::Client, vec![]),
     };
     bus.zenoh.connect = rendezvous.to_vec();
+    bus.zenoh.tls = None;
     bus
 }

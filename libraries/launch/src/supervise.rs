@@ -10,6 +10,7 @@ use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, 
 use crate::rendezvous::{node_bus, start_router};
 use crate::trace::TraceCollector;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
+use graspflow_sdk::NodeSpec;
 use nix::sys::signal::Signal;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -116,6 +117,8 @@ pub enum LaunchError {
     Unassigned { host: String, nodes: String },
     #[error("cannot install the signal handlers: {0}")]
     Signals(std::io::Error),
+    #[error("bus.zenoh.tls (certificates in {dir}): {reason}")]
+    Tls { dir: String, reason: String },
     #[error("the pipeline's zenoh rendezvous: {0}")]
     Router(#[from] graspflow_transport::BackendStartError),
     #[error(transparent)]
@@ -125,6 +128,10 @@ pub enum LaunchError {
 struct Supervised<'g> {
     node: &'g GraphNode,
     spec: PathBuf,
+    /// What the spec file says; written again before each start (the session id changes).
+    spec_text: NodeSpec,
+    /// Whether the router enforces access control, which names each start's session id.
+    access_controlled: bool,
     log: Arc<Mutex<File>>,
     process: Option<NodeProcess>,
     starts: u32,
@@ -147,16 +154,21 @@ pub fn run_until(
 ) -> Result<RunSummary, LaunchError> {
     register_signals(&stop)?;
     crate::registry::check_prefix_free(&options.registry, &graph.bus.prefix, options.host.as_deref())?;
-    let router = start_router(&graph.bus.zenoh)?;
-    tracing::info!(endpoints = ?router.endpoints(), "zenoh rendezvous listening");
-    let mut nodes = prepare(graph, options, router.endpoints())?;
-    let mut registration =
-        Registration::create(&options.registry, entry(graph, options, router.endpoints()))?;
-    let mut trace = graph.bus.trace.then(|| TraceCollector::start(&graph.bus, router.endpoints())).flatten();
-    let mut hosts = options
-        .host
-        .as_deref()
-        .and_then(|host| Hosts::start(&graph.bus, router.endpoints(), host, &graph.name));
+    let rendezvous = start_router(graph, options.host.as_deref())?;
+    tracing::info!(endpoints = ?rendezvous.router.endpoints(), "zenoh rendezvous listening");
+    let local = &rendezvous.local;
+    let mut nodes = prepare(graph, options, local)?;
+    let mut registration = Registration::create(&options.registry, entry(graph, options, local))?;
+    let launcher_bus = node_bus(&graph.bus, local);
+    let mut trace = graph.bus.trace.then(|| TraceCollector::start(&launcher_bus, local)).flatten();
+    let mut hosts = options.host.as_deref().and_then(|host| {
+        let mut bus = launcher_bus.clone();
+        if graph.bus.zenoh.tls.is_some() {
+            bus.zenoh.session_id =
+                Some(crate::acl::session_id(&graph.bus.prefix, host, crate::acl::LAUNCHER_ID, 0));
+        }
+        Hosts::start(&bus, local, host, &graph.name)
+    });
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -283,13 +295,13 @@ fn prepare<'g>(
             spec.launched = true;
             spec.report = Some(report_path(dir, &node.id));
             spec.ready = node.starts_first.then(|| ready_path(dir, &node.id));
-            let text = serde_json::to_vec_pretty(&spec).unwrap_or_default();
-            std::fs::write(&spec_path, text).map_err(io_error(&spec_path))?;
             let log_path = dir.join(format!("{}.log", node.id));
             let log = File::create(&log_path).map_err(io_error(&log_path))?;
             Ok(Supervised {
                 node,
                 spec: spec_path,
+                spec_text: spec,
+                access_controlled: graph.bus.zenoh.tls.is_some(),
                 log: Arc::new(Mutex::new(log)),
                 process: None,
                 starts: 0,
@@ -314,6 +326,7 @@ fn check_assigned(graph: &Graph, host: Option<&str>) -> Result<(), LaunchError> 
 }
 
 fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), LaunchError> {
+    write_spec(s, options)?;
     let process = spawn(s.node, &options.graspflow, &s.spec, &s.log, width)
         .map_err(|source| LaunchError::Spawn { id: s.node.id.clone(), source })?;
     tracing::info!(node = %s.node.id, pid = process.pid(), "started");
@@ -322,6 +335,17 @@ fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), L
     s.starts += 1;
     s.restart_at = None;
     Ok(())
+}
+
+/// Writes the node's spec for its next start: with access control, the session id the rules
+/// grant this start ([`crate::acl::session_id`]).
+fn write_spec(s: &mut Supervised, options: &RunOptions) -> Result<(), LaunchError> {
+    if let (Some(host), true) = (options.host.as_deref(), s.access_controlled) {
+        let id = crate::acl::session_id(&s.spec_text.bus.prefix, host, &s.node.id, s.starts);
+        s.spec_text.bus.zenoh.session_id = Some(id);
+    }
+    let text = serde_json::to_vec_pretty(&s.spec_text).unwrap_or_default();
+    std::fs::write(&s.spec, text).map_err(io_error(&s.spec))
 }
 
 /// One pass of the supervision loop; `Some` when the run is over.

@@ -27,9 +27,10 @@ pub fn validate(raw: &RawPipeline, file: &Path, catalog: &[ProgramInfo]) -> Resu
     let mut nodes: Vec<GraphNode> = raw.nodes.iter().filter_map(|node| checker.node(node, raw)).collect();
     let mut topics = checker.topics(raw, &mut nodes);
     crate::backend::resolve(raw, &mut nodes, &mut topics);
+    let bus = checker.bus(raw);
     if checker.diagnostics.is_empty() {
         let name = raw.name.clone().unwrap_or_else(|| file_stem(file));
-        Ok(Graph { name, file: file.to_path_buf(), bus: raw.bus.clone(), nodes, topics })
+        Ok(Graph { name, file: file.to_path_buf(), bus, nodes, topics })
     } else {
         Err(checker.diagnostics)
     }
@@ -40,6 +41,32 @@ fn file_stem(file: &Path) -> String {
 }
 
 impl Checker<'_> {
+    /// The bus section, its certificates folder taken relative to the file; the fields the
+    /// launcher sets (a session's id, the router's rules, the certificate presented) may not come
+    /// from a file.
+    fn bus(&mut self, raw: &RawPipeline) -> graspflow_transport::BusConfig {
+        let mut bus = raw.bus.clone();
+        let zenoh = &mut bus.zenoh;
+        let forged = [
+            ("session_id", zenoh.session_id.is_some()),
+            ("access_control", zenoh.access_control.is_some()),
+            ("tls.identity", zenoh.tls.as_ref().is_some_and(|t| t.identity.is_some())),
+        ];
+        for (field, set) in forged {
+            if set {
+                self.diagnostics.push(Diagnostic {
+                    line: 0,
+                    column: 0,
+                    message: format!("bus.zenoh.{field} is set by the launcher, not in a pipeline file (access control is derived from the graph: `graspflow acl`)"),
+                });
+            }
+        }
+        if let Some(tls) = zenoh.tls.as_mut() {
+            tls.dir = self.dir.join(&tls.dir);
+        }
+        bus
+    }
+
     fn error(&mut self, at: &Location, message: impl Into<String>) {
         self.diagnostics.push(Diagnostic::at(at, message));
     }

@@ -63,6 +63,19 @@ pub struct ZenohConfig {
     pub multicast_scouting: bool,
     /// How the nodes that one launcher starts reach each other over zenoh.
     pub node_links: NodeLinks,
+    /// Mutual TLS on the links between hosts, with access control generated from the graph.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tls: Option<ZenohTls>,
+    /// Set by the launcher for each session it starts, never in a pipeline file: the session's
+    /// zenoh id (hex), which the access-control rules name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub session_id: Option<String>,
+    /// Set by the launcher for its router, never in a pipeline file: zenoh's `access_control`
+    /// section.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub access_control: Option<serde_json::Value>,
 }
 
 impl Default for ZenohConfig {
@@ -73,9 +86,41 @@ impl Default for ZenohConfig {
             connect: vec![],
             multicast_scouting: true,
             node_links: NodeLinks::default(),
+            tls: None,
+            session_id: None,
+            access_control: None,
         }
     }
 }
+
+/// Where a session finds its certificates: a folder made by `graspflow certs init`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ZenohTls {
+    /// The folder with `ca.pem` and each identity's `NAME.pem` and `NAME.key` (relative to the
+    /// pipeline file).
+    pub dir: std::path::PathBuf,
+    /// Set by the launcher (the host's name) or a tap's `--identity`, never in a pipeline file: the
+    /// certificate this session presents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(skip)]
+    pub identity: Option<String>,
+}
+
+impl ZenohTls {
+    /// The CA certificate every peer's certificate is checked against.
+    pub fn ca(&self) -> std::path::PathBuf {
+        self.dir.join(CA_FILE)
+    }
+
+    /// `identity`'s certificate and private key.
+    pub fn pair(&self, identity: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+        (self.dir.join(format!("{identity}.pem")), self.dir.join(format!("{identity}.key")))
+    }
+}
+
+/// The CA certificate's file name in a certificates folder.
+pub const CA_FILE: &str = "ca.pem";
 
 /// How a launcher's nodes reach each other. Either way they meet at the launcher's router, which
 /// also serves taps and the routers of other hosts.

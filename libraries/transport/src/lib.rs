@@ -31,7 +31,7 @@ mod zenoh_link;
 pub use bus::Bus;
 pub use config::{
     default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks, QueuePolicy, TopicConfig,
-    ZenohConfig, ZenohMode,
+    ZenohConfig, ZenohMode, ZenohTls, CA_FILE,
 };
 pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};

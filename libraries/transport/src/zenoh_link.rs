@@ -1,7 +1,7 @@
 //! The zenoh side: one session per process, publishers that never drop, subscribers whose
 //! callbacks never block.
 
-use crate::config::{Backend, ZenohConfig};
+use crate::config::{Backend, ZenohConfig, ZenohTls};
 use crate::error::BackendStartError;
 use crate::inbox::{Delivery, Inbox};
 use std::sync::Arc;
@@ -25,10 +25,47 @@ fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BackendStartError
         ("connect/endpoints", to_json5(&config.connect)),
         ("scouting/multicast/enabled", to_json5(&config.multicast_scouting)),
     ];
+    let mut settings = settings.to_vec();
+    if let Some(id) = &config.session_id {
+        settings.push(("id", to_json5(id)));
+    }
+    if let Some(tls) = &config.tls {
+        settings.extend(tls_settings(tls)?);
+    }
+    if let Some(rules) = &config.access_control {
+        settings.push(("access_control", rules.to_string()));
+    }
     for (key, value) in settings {
         zc.insert_json5(key, &value).map_err(|err| start_error(format!("setting {key} = {value}: {err}")))?;
     }
     Ok(zc)
+}
+
+/// zenoh's TLS settings for `tls`: mutual authentication against the folder's CA. The peer's
+/// name is not matched against the address it was reached at: the CA is the deployment's own,
+/// and which certificate may do what is the access control's business (by common name).
+fn tls_settings(tls: &ZenohTls) -> Result<Vec<(&'static str, String)>, BackendStartError> {
+    let identity =
+        tls.identity.as_deref().ok_or_else(|| start_error("TLS without an identity to present"))?;
+    let (certificate, key) = tls.pair(identity);
+    for file in [tls.ca(), certificate.clone(), key.clone()] {
+        if !file.is_file() {
+            return Err(start_error(format!(
+                "TLS identity {identity}: {} is missing (make the folder with `graspflow certs init`)",
+                file.display()
+            )));
+        }
+    }
+    let path = |p: &std::path::Path| to_json5(&p.display().to_string());
+    Ok(vec![
+        ("transport/link/tls/root_ca_certificate", path(&tls.ca())),
+        ("transport/link/tls/listen_certificate", path(&certificate)),
+        ("transport/link/tls/listen_private_key", path(&key)),
+        ("transport/link/tls/connect_certificate", path(&certificate)),
+        ("transport/link/tls/connect_private_key", path(&key)),
+        ("transport/link/tls/enable_mtls", "true".into()),
+        ("transport/link/tls/verify_name_on_connect", "false".into()),
+    ])
 }
 
 /// JSON is valid JSON5; serialising strings, lists and booleans cannot fail.
