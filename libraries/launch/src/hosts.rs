@@ -7,9 +7,7 @@
 //! [`CLOCK_WARN_MS`].
 
 use graspflow_schemas::graspflow_msgs::{LauncherStatus, LAUNCHER_ENDED, LAUNCHER_RUNNING};
-use graspflow_transport::{
-    Backend, Bus, BusConfig, Publisher, QueuePolicy, Subscriber, TopicConfig, ZenohMode,
-};
+use graspflow_transport::{Backend, Bus, BusConfig, Publisher, QueuePolicy, Subscriber, TopicConfig};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
@@ -73,11 +71,7 @@ impl std::fmt::Debug for Hosts {
 impl Hosts {
     /// Joins through the run's rendezvous as `host`; `None` (logged) when it cannot.
     pub fn start(bus: &BusConfig, rendezvous: &[String], host: &str, pipeline: &str) -> Option<Self> {
-        let mut config = bus.clone();
-        (config.zenoh.mode, config.zenoh.listen, config.zenoh.connect) =
-            (ZenohMode::Client, vec![], rendezvous.to_vec());
-        config.trace = false;
-        let bus = Bus::new("graspflow-launch", config);
+        let bus = Bus::new("graspflow-launch", crate::rendezvous::launcher_client(bus, rendezvous));
         let topic = TopicConfig::new(HOSTS_TOPIC, Backend::Zenoh);
         let joined =
             bus.publisher::<LauncherStatus>(&topic).map_err(|e| e.to_string()).and_then(|publisher| {

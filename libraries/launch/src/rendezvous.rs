@@ -99,3 +99,13 @@ pub(crate) fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
     bus.zenoh.tls = None;
     bus
 }
+
+/// A launcher's own session (its word to other hosts, the trace collector): a client of its
+/// router that sends no hop trace.
+pub(crate) fn launcher_client(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
+    let mut config = bus.clone();
+    (config.zenoh.mode, config.zenoh.listen, config.zenoh.connect) =
+        (ZenohMode::Client, vec![], rendezvous.to_vec());
+    config.trace = false;
+    config
+}

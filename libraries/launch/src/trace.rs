@@ -11,7 +11,7 @@
 
 use graspflow_schemas::graspflow_msgs::{TraceEvents, TRACE_PUBLISHED, TRACE_RECEIVED};
 use graspflow_transport::trace::TRACE_TOPIC;
-use graspflow_transport::{Backend, Bus, BusConfig, QueuePolicy, Subscriber, TopicConfig, ZenohMode};
+use graspflow_transport::{Backend, Bus, BusConfig, QueuePolicy, Subscriber, TopicConfig};
 use std::collections::HashMap;
 use std::time::Duration;
 
@@ -238,11 +238,7 @@ pub struct TraceCollector {
 impl TraceCollector {
     /// Subscribes through the run's rendezvous; `None` (logged) when it cannot.
     pub fn start(bus: &BusConfig, rendezvous: &[String]) -> Option<Self> {
-        let mut config = bus.clone();
-        (config.zenoh.mode, config.zenoh.listen, config.zenoh.connect) =
-            (ZenohMode::Client, vec![], rendezvous.to_vec());
-        config.trace = false;
-        let bus = Bus::new("graspflow-launch", config);
+        let bus = Bus::new("graspflow-launch", crate::rendezvous::launcher_client(bus, rendezvous));
         let topic = TopicConfig::new(TRACE_TOPIC, Backend::Zenoh);
         match bus.subscriber::<TraceEvents>(&topic, QueuePolicy::Queue(4096)) {
             Ok(subscriber) => Some(Self { _bus: bus, subscriber, batches: Vec::new() }),
