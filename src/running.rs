@@ -20,7 +20,7 @@ pub struct Target {
     /// Connect to this rendezvous instead of asking the registry (another host's launcher).
     #[arg(long, value_name = "ENDPOINT", requires = "prefix")]
     connect: Option<String>,
-    /// With --connect to a `tls/` endpoint: the certificates folder (`graspflow certs init`).
+    /// With --connect to a `quic/` endpoint: the certificates folder (`graspflow certs init`).
     #[arg(long, value_name = "DIR", requires_all = ["connect", "identity"])]
     certs: Option<std::path::PathBuf>,
     /// With --certs: the certificate to present (the operator's, to publish).

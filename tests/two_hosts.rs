@@ -1,7 +1,8 @@
 //! `pipelines/grasp_sim_two_hosts.yaml` run as it runs on two machines: two launchers, one per
 //! host (`--host robot --listen`, `--host workstation --connect`), here on one machine with their
-//! routers linked by a unix socket. Grasps cross between them; either host's end ends the other;
-//! a launcher that falls silent is reported gone and back.
+//! routers linked by a unix socket, or by QUIC with mutual TLS and the graph's access control.
+//! Grasps cross between them; either host's end ends the other; a launcher that falls silent is
+//! reported gone and back.
 
 mod common;
 
@@ -137,9 +138,42 @@ fn a_host_run_refuses_nodes_that_name_no_host() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A TCP port on loopback that was free a moment ago.
-fn free_port() -> u16 {
-    std::net::TcpListener::bind(("127.0.0.1", 0)).and_then(|l| l.local_addr()).expect("a free port").port()
+#[test]
+fn mutual_tls_refuses_zenohs_tls_link_and_plain_endpoints_by_name() {
+    let (dir, prefix) = scratch("2h-tls-link");
+    let (pipeline, _) = isolated(&dir, &prefix);
+    let certs = make_certs(&dir);
+    let certs = certs.to_str().expect("a UTF-8 path");
+    for (endpoint, reason) in
+        [("tls/127.0.0.1:7", "eclipse-zenoh/zenoh#2557"), ("tcp/127.0.0.1:7", "it is not encrypted")]
+    {
+        let run = launcher(&pipeline, &dir, "robot", &["--certs", certs, "--listen", endpoint]);
+        let output = common::finish(run, "graspflow run --certs", DEADLINE);
+        let text = text(&output);
+        assert!(!output.status.success(), "{text}");
+        assert!(
+            text.contains(&format!("endpoint {endpoint}: with bus.zenoh.tls")) && text.contains(reason),
+            "{text}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `graspflow certs init` for the two hosts and an operator, under `dir`.
+fn make_certs(dir: &Path) -> PathBuf {
+    let certs = dir.join("certs");
+    let made = Command::new(GRASPFLOW)
+        .args(["certs", "init", "--hosts", "robot,workstation", "--operator", "operator", "--out"])
+        .arg(&certs)
+        .output()
+        .expect("certs init");
+    assert!(made.status.success(), "{}", text(&made));
+    certs
+}
+
+/// A UDP port free a moment ago (QUIC runs over UDP).
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind(("127.0.0.1", 0)).and_then(|s| s.local_addr()).expect("a free port").port()
 }
 
 /// `graspflow topic pub` from outside the graph, as `identity` (or with no certificate).
@@ -179,14 +213,8 @@ fn intrude(
 fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
     let (dir, prefix) = scratch("2h-tls");
     let (pipeline, _) = isolated(&dir, &prefix);
-    let certs = dir.join("certs");
-    let made = Command::new(GRASPFLOW)
-        .args(["certs", "init", "--hosts", "robot,workstation", "--operator", "operator", "--out"])
-        .arg(&certs)
-        .output()
-        .expect("certs init");
-    assert!(made.status.success(), "{}", text(&made));
-    let endpoint = format!("tls/127.0.0.1:{}", free_port());
+    let certs = make_certs(&dir);
+    let endpoint = format!("quic/127.0.0.1:{}", free_udp_port());
     let certs_dir = certs.to_str().expect("a UTF-8 path");
     let robot = launcher(&pipeline, &dir, "robot", &["--certs", certs_dir, "--listen", &endpoint]);
     let workstation = launcher(

@@ -7,9 +7,9 @@
 //!   authenticated: the host is the trust boundary, and what reaches the loopback listener is on
 //!   the host already;
 //! - any other session on that listener (taps: `topic echo`, `record`): read-only;
-//! - another host of the graph: its certificate's common name over TLS; it may publish what its
+//! - another host of the graph: its certificate's common name over QUIC (mutual TLS 1.3); it may publish what its
 //!   nodes publish and read what they read;
-//! - the operator (`certs init --operator`): its certificate over TLS; it reads everything and is
+//! - the operator (`certs init --operator`): its certificate over QUIC; it reads everything and is
 //!   the only identity that may publish the topics the graph takes from outside (`/estop`, so it
 //!   alone stops and releases), which is what `topic pub` needs.
 //!
@@ -60,7 +60,7 @@ pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
         publishes.extend(hosts_topic.iter().cloned());
         reads.extend([acl.key(crate::hosts::HOSTS_TOPIC), acl.key(TRACE_TOPIC)]);
         acl.grant(
-            json!({"id": format!("host-{other}"), "cert_common_names": [other], "link_protocols": ["tls"]}),
+            json!({"id": format!("host-{other}"), "cert_common_names": [other], "link_protocols": ["quic"]}),
             publishes,
             reads,
         );
@@ -73,7 +73,7 @@ pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
             .map(|t| acl.key(&t.name))
             .collect();
         acl.grant(
-            json!({"id": "operator", "cert_common_names": [operator], "link_protocols": ["tls"]}),
+            json!({"id": "operator", "cert_common_names": [operator], "link_protocols": ["quic"]}),
             external,
             BTreeSet::from([acl.all()]),
         );

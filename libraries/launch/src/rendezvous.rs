@@ -1,6 +1,6 @@
 //! The launcher's zenoh router, the rendezvous its nodes (and taps) connect to. With mutual TLS
 //! (`bus.zenoh.tls`), the router listens for its nodes and taps on a loopback TCP port and for
-//! the other hosts on the pipeline's `tls/` endpoints, presents the host's certificate, and
+//! the other hosts on the pipeline's `quic/` endpoints, presents the host's certificate, and
 //! enforces the access control [`crate::acl`] derives from the graph.
 
 use crate::graph::Graph;
@@ -10,6 +10,10 @@ use graspflow_transport::{BusConfig, NodeLinks, ZenohConfig, ZenohMode, ZenohRou
 /// Where a node peer listens for the other nodes of its host: loopback, a port of the system's
 /// choosing.
 const DIRECT_LISTEN: &str = "tcp/127.0.0.1:0";
+
+/// The link between hosts under mutual TLS: QUIC (TLS 1.3 inside), whose send and receive streams
+/// are separate objects.
+pub const SECURE_LINK: &str = "quic/";
 
 /// Free ports tried for the rendezvous before giving up (another process may take one between
 /// the probe and the router's bind).
@@ -57,10 +61,8 @@ fn start_tls_router(graph: &Graph, tls: &ZenohTls, host: Option<&str>) -> Result
         tls_error("mutual TLS needs --host NAME: the launcher presents the host's certificate".into())
     })?;
     let zenoh = &graph.bus.zenoh;
-    if let Some(plain) = zenoh.listen.iter().chain(&zenoh.connect).find(|e| !e.starts_with("tls/")) {
-        return Err(tls_error(format!(
-            "endpoint {plain} is not TLS: with bus.zenoh.tls the links between hosts are tls/HOST:PORT"
-        )));
+    if let Some(other) = zenoh.listen.iter().chain(&zenoh.connect).find(|e| !e.starts_with(SECURE_LINK)) {
+        return Err(tls_error(format!("endpoint {other}: {}", secure_link_reason(other))));
     }
     let identities = crate::certs::Identities::read(&tls.dir).map_err(tls_error)?;
     if !identities.hosts.iter().any(|h| h == host) {
@@ -75,6 +77,17 @@ fn start_tls_router(graph: &Graph, tls: &ZenohTls, host: Option<&str>) -> Result
         ..zenoh.clone()
     };
     on_free_port(&config, &zenoh.listen)
+}
+
+/// Why `endpoint` may not link hosts under mutual TLS.
+fn secure_link_reason(endpoint: &str) -> String {
+    let why = if endpoint.starts_with("tls/") {
+        "zenoh's tls/ link reads and writes one rustls stream from two tasks at once \
+         (eclipse-zenoh/zenoh#2557), which loses samples and once aborted a launcher here"
+    } else {
+        "it is not encrypted"
+    };
+    format!("with bus.zenoh.tls the links between hosts are {SECURE_LINK}HOST:PORT (QUIC with mutual TLS 1.3): {why}")
 }
 
 /// A TCP endpoint on loopback whose port was free a moment ago.
