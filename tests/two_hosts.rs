@@ -6,71 +6,16 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
-
-const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
-const DEADLINE: Duration = Duration::from_secs(240);
-
-/// The committed two-host pipeline on a bus prefix of its own, and the robot's rendezvous.
-fn isolated(dir: &Path, prefix: &str) -> (PathBuf, String) {
-    let committed =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim_two_hosts.yaml"))
-            .expect("read pipelines/grasp_sim_two_hosts.yaml");
-    let text = committed.replace("  prefix: grasp-sim-2h\n", &format!("  prefix: {prefix}\n"));
-    assert_ne!(text, committed, "the pipeline's bus section changed: update this test");
-    let path = dir.join("pipeline.yaml");
-    std::fs::write(&path, text).expect("write pipeline");
-    (path, format!("unixsock-stream/{}", dir.join("robot.sock").display()))
-}
-
-fn scratch(name: &str) -> (PathBuf, String) {
-    let prefix = format!("gf-test-{name}-{}", std::process::id());
-    let dir = std::env::temp_dir().join(&prefix);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    (dir, prefix)
-}
-
-/// `graspflow run PIPELINE --host HOST ARGS...`, its output piped.
-fn launcher(pipeline: &Path, dir: &Path, host: &str, args: &[&str]) -> Child {
-    Command::new(GRASPFLOW)
-        .arg("run")
-        .arg(pipeline)
-        .args(["--host", host])
-        .args(args)
-        .arg("--run-dir")
-        .arg(dir.join("runs"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("graspflow run")
-}
-
-fn text(output: &std::process::Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
-}
+use common::hosts::{
+    free_udp_port, isolated, launcher, make_certs, run_log, scratch, text, wait_for_log, wait_until,
+    Intrusion, DEADLINE,
+};
+use std::process::{Child, Command};
+use std::time::Duration;
 
 fn signal(child: &Child, name: &str) {
     let status = Command::new("kill").args([&format!("-{name}"), &child.id().to_string()]).status();
     assert!(status.is_ok_and(|s| s.success()), "kill -{name}");
-}
-
-/// Waits until `path` (a launcher's run folder's log) holds `needle`.
-fn wait_for_log(runs: &Path, file: &str, needle: &str) {
-    let until = Instant::now() + DEADLINE;
-    loop {
-        let found =
-            std::fs::read_dir(runs).into_iter().flatten().flatten().any(|run| {
-                std::fs::read_to_string(run.path().join(file)).is_ok_and(|log| log.contains(needle))
-            });
-        if found {
-            return;
-        }
-        assert!(Instant::now() < until, "no {file} under {} said {needle:?}", runs.display());
-        std::thread::sleep(Duration::from_millis(100));
-    }
 }
 
 #[test]
@@ -159,56 +104,6 @@ fn mutual_tls_refuses_zenohs_tls_link_and_plain_endpoints_by_name() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `graspflow certs init` for the two hosts and an operator, under `dir`.
-fn make_certs(dir: &Path) -> PathBuf {
-    let certs = dir.join("certs");
-    let made = Command::new(GRASPFLOW)
-        .args(["certs", "init", "--hosts", "robot,workstation", "--operator", "operator", "--out"])
-        .arg(&certs)
-        .output()
-        .expect("certs init");
-    assert!(made.status.success(), "{}", text(&made));
-    certs
-}
-
-/// A UDP port free a moment ago (QUIC runs over UDP).
-fn free_udp_port() -> u16 {
-    std::net::UdpSocket::bind(("127.0.0.1", 0)).and_then(|s| s.local_addr()).expect("a free port").port()
-}
-
-/// `graspflow topic pub` from outside the graph, as `identity` (or with no certificate).
-fn intrude(
-    endpoint: &str,
-    prefix: &str,
-    certs: &Path,
-    identity: Option<&str>,
-    topic: &str,
-    ty: &str,
-    json: &str,
-) -> bool {
-    let mut command = Command::new(GRASPFLOW);
-    command.args([
-        "topic",
-        "pub",
-        topic,
-        ty,
-        json,
-        "--times",
-        "3",
-        "--rate",
-        "10",
-        "--connect",
-        endpoint,
-        "--prefix",
-        prefix,
-    ]);
-    if let Some(identity) = identity {
-        command.arg("--certs").arg(certs).args(["--identity", identity]);
-    }
-    let child = command.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("graspflow topic pub");
-    common::finish(child, "graspflow topic pub", Duration::from_secs(60)).status.success()
-}
-
 #[test]
 fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
     let (dir, prefix) = scratch("2h-tls");
@@ -223,33 +118,38 @@ fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
         "workstation",
         &["--certs", certs_dir, "--connect", &endpoint, "--set", "trials.count=8", "--json"],
     );
-    wait_for_log(&dir.join("runs"), "trials.log", "success");
+    let runs = dir.join("runs");
+    wait_for_log(&runs, "trials.log", "success");
 
-    let no_certificate =
-        intrude(&endpoint, &prefix, &certs, None, "/estop", "std_msgs/msg/Bool", r#"{"data": true}"#);
+    let as_identity = |identity| Intrusion { endpoint: &endpoint, prefix: &prefix, certs: &certs, identity };
+    let (operator, workstation_identity) = (as_identity(Some("operator")), as_identity(Some("workstation")));
+    let no_certificate = as_identity(None).publish(None, "/estop", "std_msgs/msg/Bool", r#"{"data": true}"#);
     assert!(!no_certificate, "a client without a certificate reached the robot's router");
-    // Allowed to connect, not to publish these: the operator publishes no trajectory, and only the
-    // operator may release (or set) the e-stop. The workstation does publish trajectories: its
-    // bogus one reaches the executor, which rejects it by name.
-    let trajectory = |name: &str| format!(r#"{{"joint_names": ["{name}"]}}"#);
-    let (to_trajectory, ty) = ("/trajectory", "trajectory_msgs/msg/JointTrajectory");
-    let operator =
-        intrude(&endpoint, &prefix, &certs, Some("operator"), to_trajectory, ty, &trajectory("DENIED"));
-    let release = intrude(
-        &endpoint,
-        &prefix,
-        &certs,
-        Some("workstation"),
-        "/estop",
-        "std_msgs/msg/Bool",
-        r#"{"data": false}"#,
-    );
-    let allowed =
-        intrude(&endpoint, &prefix, &certs, Some("workstation"), to_trajectory, ty, &trajectory("ALLOWED"));
+    // The workstation's nodes publish grasp requests, the operator's do not: the gaze node logs the
+    // one that arrives by its trial number.
+    let request = |trial: u32| format!(r#"{{"trial": {trial}}}"#);
+    let (to_request, ty) = ("/grasp_request", "graspflow_msgs/msg/GraspRequest");
+    assert!(operator.publish(None, to_request, ty, &request(111_111)), "the operator could not connect");
     assert!(
-        operator && release && allowed,
-        "a client with a certificate could not connect while the trials ran"
+        workstation_identity.publish(None, to_request, ty, &request(987_654)),
+        "the workstation could not connect"
     );
+    // Only the operator engages and releases the e-stop.
+    let executor_says = |needle: &str| run_log(&runs, "executor.log").is_some_and(|log| log.contains(needle));
+    let estop = |identity: &Intrusion, engaged: bool| {
+        let published =
+            identity.publish(None, "/estop", "std_msgs/msg/Bool", &format!(r#"{{"data": {engaged}}}"#));
+        assert!(published, "{:?} could not connect", identity.identity);
+        std::thread::sleep(Duration::from_secs(1));
+    };
+    estop(&workstation_identity, true);
+    assert!(!executor_says("emergency stop engaged"), "the workstation engaged the e-stop");
+    estop(&operator, true);
+    wait_until("the operator's e-stop", || executor_says("emergency stop engaged"));
+    estop(&workstation_identity, false);
+    assert!(!executor_says("emergency stop released"), "the workstation released the e-stop");
+    estop(&operator, false);
+    wait_until("the operator's release", || executor_says("emergency stop released"));
 
     let workstation = common::finish(workstation, "the workstation's launcher", DEADLINE);
     let robot = common::finish(robot, "the robot's launcher", DEADLINE);
@@ -259,16 +159,10 @@ fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
     let stdout = String::from_utf8_lossy(&workstation.stdout);
     let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
         .expect("the last line is the JSON report");
-    assert!(report["successes"].as_u64().is_some_and(|n| n >= 6), "at most two of 8 may fail: {report}");
-    let executor = std::fs::read_dir(dir.join("runs"))
-        .expect("runs")
-        .flatten()
-        .find_map(|run| std::fs::read_to_string(run.path().join("executor.log")).ok())
-        .expect("executor.log");
-    assert!(
-        executor.contains("ALLOWED"),
-        "the granted identity's trajectory reached the executor: {executor}"
-    );
-    assert!(!executor.contains("DENIED"), "the operator's trajectory reached the executor: {executor}");
+    // The trials in flight while the grasp request came and while the e-stop held may fail.
+    assert!(report["successes"].as_u64().is_some_and(|n| n >= 5), "at most three of 8 may fail: {report}");
+    let gaze = run_log(&runs, "gaze.log").expect("gaze.log");
+    assert!(gaze.contains("trial=987654"), "the workstation's grasp request did not arrive: {gaze}");
+    assert!(!gaze.contains("trial=111111"), "the operator's grasp request arrived: {gaze}");
     let _ = std::fs::remove_dir_all(&dir);
 }
