@@ -19,6 +19,9 @@ bus:
 topics:
   /camera/image:
     backend: iceoryx2
+  # An e-stop holds for an executor that starts (or restarts) after it was published.
+  /estop:
+    latched: true
 nodes:
   - id: robot
     program: naoqi_joint_states

@@ -18,6 +18,9 @@ topics:
     backend: iceoryx2
   /camera/image:
     backend: iceoryx2
+  # An e-stop holds for an executor that starts (or restarts) after it was published.
+  /estop:
+    latched: true
 nodes:
   - id: pepper
     program: pepper_sim

@@ -13,6 +13,10 @@ bus:
   prefix: grasp-sim-2h
   zenoh:
     multicast_scouting: false
+topics:
+  # An e-stop holds for an executor that starts (or restarts) after it was published.
+  /estop:
+    latched: true
 nodes:
   - id: pepper
     host: robot

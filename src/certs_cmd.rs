@@ -178,8 +178,15 @@ fn table(rules: &serde_json::Value, host: &str) -> String {
             list(&publishes),
             list(&reads)
         ));
+        // Latched topics: the launcher's latch answers for them, the nodes that read them ask.
+        for (verb, rule) in [("answers:  ", "answers"), ("asks:     ", "asks")] {
+            let keys = keys(&format!("{id}-{rule}"));
+            if !keys.is_empty() {
+                out.push_str(&format!("  {verb} {}\n", list(&keys)));
+            }
+        }
     }
-    out.push_str("everyone: announces and looks up publishers (graspflow-topics/**), learns which topics have readers\n");
+    out.push_str("everyone: announces and looks up publishers (graspflow-topics/**), learns which topics have readers and answerers\n");
     out
 }
 

@@ -173,6 +173,7 @@ fn with_trace_topic(mut graph: Graph) -> Graph {
             backend: Backend::Zenoh,
             publisher: None,
             subscribers: Vec::new(),
+            latched: false,
         });
     }
     graph

@@ -13,12 +13,15 @@
 //!   the only identity that may publish the topics the graph takes from outside (`/estop`, so it
 //!   alone stops and releases), which is what `topic pub` needs.
 //!
+//! - the launcher's latch ([`crate::latches`]), by its zenoh id: reads the latched topics and
+//!   answers for them on `KEY/@latch`, which the nodes that read them may ask.
+//!
 //! Every identity may announce and look up publishers (liveliness under `graspflow-topics/`) and
-//! learn which topics have readers.
+//! learn which topics have readers and answerers.
 
 use crate::graph::Graph;
 use graspflow_transport::trace::TRACE_TOPIC;
-use graspflow_transport::Backend;
+use graspflow_transport::{latch_key, Backend};
 use serde_json::{json, Value};
 use std::collections::BTreeSet;
 
@@ -40,10 +43,18 @@ pub fn session_id(prefix: &str, host: &str, node: &str, start: u32) -> String {
 pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
     let mut acl = Acl { graph, rules: Vec::new(), subjects: Vec::new(), policies: Vec::new() };
     acl.everyone();
+    let latched = crate::latches::latched_here(graph, Some(host));
     for node in graph.nodes.iter().filter(|n| n.host.as_deref() == Some(host)) {
         let ids = (0..=node.restart.max_restarts).map(|k| session_id(&graph.bus.prefix, host, &node.id, k));
-        let subject = json!({"id": format!("node-{}", node.id), "zids": ids.collect::<Vec<_>>(), "link_protocols": ["tcp"]});
+        let id = format!("node-{}", node.id);
+        let subject = json!({"id": id, "zids": ids.collect::<Vec<_>>(), "link_protocols": ["tcp"]});
         acl.grant(subject, acl.published_by(&[node.id.as_str()]), acl.read_by(&[node.id.as_str()]));
+        let reads_latched = latched.iter().filter(|t| graph.topics[**t].subscribers.contains(&node.id));
+        acl.asks(&id, reads_latched.map(|t| latch_key(&acl.key(t))).collect());
+    }
+    if !latched.is_empty() {
+        let latch = session_id(&graph.bus.prefix, host, crate::latches::LATCH_ID, 0);
+        acl.latch(latch, latched.iter().map(|t| acl.key(t)).collect());
     }
     let launcher = vec![session_id(&graph.bus.prefix, host, LAUNCHER_ID, 0)];
     let hosts_topic = BTreeSet::from([acl.key(crate::hosts::HOSTS_TOPIC)]);
@@ -140,7 +151,12 @@ impl Acl<'_> {
             &["ingress", "egress"],
             BTreeSet::from(["graspflow-topics/**".into()]),
         );
-        self.rule("readers", &["declare_subscriber"], &["egress"], BTreeSet::from([self.all()]));
+        self.rule(
+            "readers",
+            &["declare_subscriber", "declare_queryable"],
+            &["egress"],
+            BTreeSet::from([self.all()]),
+        );
         self.subjects.push(json!({"id": "everyone"}));
         self.policies.push(json!({"rules": ["discovery", "readers"], "subjects": ["everyone"]}));
     }
@@ -165,6 +181,31 @@ impl Acl<'_> {
         if !rules.is_empty() {
             self.policies.push(json!({"rules": rules, "subjects": [id]}));
         }
+    }
+
+    /// The launcher's latch (its zenoh id `zid`): reads the latched `keys` and answers for them.
+    fn latch(&mut self, zid: String, keys: BTreeSet<String>) {
+        let answers: BTreeSet<String> = keys.iter().map(|k| latch_key(k)).collect();
+        let rules = vec![
+            self.rule("latch-subscribes", &["declare_subscriber"], &["ingress"], keys.clone()),
+            self.rule("latch-receives", &["put", "delete"], &["egress"], keys),
+            self.rule("latch-answers", &["declare_queryable", "reply"], &["ingress"], answers.clone()),
+            self.rule("latch-asked", &["query"], &["egress"], answers),
+        ];
+        self.subjects.push(json!({"id": "latch", "zids": [zid], "link_protocols": ["tcp"]}));
+        self.policies.push(json!({"rules": rules, "subjects": ["latch"]}));
+    }
+
+    /// The subject `id` may ask the latches answering on `answers` (its latched inputs).
+    fn asks(&mut self, id: &str, answers: BTreeSet<String>) {
+        if answers.is_empty() {
+            return;
+        }
+        let rules = vec![
+            self.rule(&format!("{id}-asks"), &["query"], &["ingress"], answers.clone()),
+            self.rule(&format!("{id}-hears"), &["reply", "declare_queryable"], &["egress"], answers),
+        ];
+        self.policies.push(json!({"rules": rules, "subjects": [id]}));
     }
 
     fn rule(&mut self, id: &str, messages: &[&str], flows: &[&str], keys: BTreeSet<String>) -> String {

@@ -1,8 +1,9 @@
 //! Which transport each topic takes. A topic is `zenoh`, `iceoryx2`, or `auto` (the default):
 //! iceoryx2 when shared memory can carry it, zenoh otherwise. Shared memory can when the topic's
 //! publisher is a node of the graph (not fed from outside: replay, another host, `topic pub`),
-//! every subscriber runs on the publisher's host, and the iceoryx2 service keeps room for
-//! [`TAP_ROOM`] taps (a recorder, a viewer, `topic echo`) beside the graph's own subscribers.
+//! every subscriber runs on the publisher's host, the iceoryx2 service keeps room for
+//! [`TAP_ROOM`] taps (a recorder, a viewer, `topic echo`) beside the graph's own subscribers, and
+//! the topic is not latched (the latch is zenoh's).
 
 use crate::graph::{GraphNode, GraphTopic};
 use crate::raw::RawPipeline;
@@ -68,6 +69,9 @@ pub(crate) fn written(raw: &RawPipeline, topic: &str) -> TopicBackend {
 }
 
 fn auto(raw: &RawPipeline, topic: &GraphTopic) -> Backend {
+    if topic.latched {
+        return Backend::Zenoh;
+    }
     let host = |id: &str| raw.nodes.iter().find(|n| n.id.value == id).and_then(|n| n.host.clone());
     let Some(publisher) = topic.publisher.as_deref() else { return Backend::Zenoh };
     let one_host = topic.subscribers.iter().all(|subscriber| host(subscriber) == host(publisher));

@@ -65,6 +65,8 @@ pub struct GraphTopic {
     /// The node publishing it; `None` for a topic fed from outside the pipeline.
     pub publisher: Option<String>,
     pub subscribers: Vec<String>,
+    /// Its last sample is held for late subscribers (`topics: {NAME: {latched: true}}`).
+    pub latched: bool,
 }
 
 impl GraphTopic {
@@ -76,6 +78,7 @@ impl GraphTopic {
             backend: port.backend,
             publisher,
             subscribers,
+            latched: port.latched,
         }
     }
 }

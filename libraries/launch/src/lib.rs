@@ -14,6 +14,7 @@ pub mod certs;
 mod diagnostic;
 mod graph;
 pub mod hosts;
+pub mod latches;
 mod overrides;
 mod process;
 pub mod raw;

@@ -32,6 +32,10 @@ pub struct RawTopic {
     pub backend: TopicBackend,
     /// Largest payload accepted on this topic, bytes.
     pub max_payload_bytes: Option<usize>,
+    /// Keep the last sample for subscribers that start later (state that must hold, such as an
+    /// e-stop): each host's launcher holds it and a starting subscriber asks for it. zenoh only.
+    #[serde(default)]
+    pub latched: bool,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]

@@ -119,6 +119,8 @@ pub enum LaunchError {
     Signals(std::io::Error),
     #[error("bus.zenoh.tls (certificates in {dir}): {reason}")]
     Tls { dir: String, reason: String },
+    #[error("latched topic {topic}: its latch did not start: {reason}")]
+    Latch { topic: String, reason: String },
     #[error("the pipeline's zenoh rendezvous: {0}")]
     Router(#[from] graspflow_transport::BackendStartError),
     #[error(transparent)]
@@ -169,6 +171,7 @@ pub fn run_until(
         }
         Hosts::start(&bus, local, host, &graph.name)
     });
+    let _latches = crate::latches::hold(graph, options.host.as_deref(), &launcher_bus, local)?;
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;

@@ -225,6 +225,7 @@ impl Checker<'_> {
         spec.max_payload_bytes =
             topic.and_then(|t| t.max_payload_bytes).unwrap_or_else(default_max_payload_bytes);
         spec.queue = self.queue(id, name, port)?;
+        spec.latched = topic.is_some_and(|t| t.latched);
         if !port.topic.value.starts_with('/') || port.topic.value.contains(['*', '$', '?', '#', ' ']) {
             let message = format!(
                 "node {id}: topic {:?} must start with '/' and hold no '*', '$', '?', '#' or spaces",
@@ -306,6 +307,12 @@ impl Checker<'_> {
             }
         }
         for (name, topic) in &raw.topics {
+            if topic.latched && topic.backend == crate::backend::TopicBackend::Iceoryx2 {
+                let message = format!(
+                    "topic {name} is latched and iceoryx2: the latch that holds its last sample is zenoh's (make it zenoh or auto)"
+                );
+                self.error(&first_use(raw, name), message);
+            }
             if !topics.contains_key(name) {
                 let at = raw.nodes.first().map(|n| n.id.referenced).unwrap_or(Location::UNKNOWN);
                 self.error(
@@ -400,6 +407,16 @@ fn shared_memory_across_hosts(raw: &RawPipeline, topic: &GraphTopic, subscriber:
 enum Side {
     Input,
     Output,
+}
+
+/// Where the file first names `topic` in a node's port (or the first node, if none does).
+fn first_use(raw: &RawPipeline, topic: &str) -> Location {
+    let ports = raw.nodes.iter().flat_map(|n| n.inputs.values().chain(n.outputs.values()));
+    ports
+        .map(|p| &p.topic)
+        .find(|t| t.value == topic)
+        .or_else(|| raw.nodes.first().map(|n| &n.id))
+        .map_or(Location::UNKNOWN, |spanned| spanned.referenced)
 }
 
 fn raw_port<'r>(raw: &'r RawPipeline, id: &str, side: Side, name: &str) -> Option<&'r RawPort> {

@@ -1,6 +1,7 @@
 //! Fixture files: every `valid-*.yaml` loads; every `invalid-*.yaml` fails with the message
 //! (and `line:column`) its first line announces after `# expect: `.
 
+use graspflow_launch::latches::latched_here;
 use graspflow_launch::{load, Executable, RestartPolicy};
 use graspflow_sdk::ProgramInfo;
 use std::path::{Path, PathBuf};
@@ -107,4 +108,25 @@ fn auto_topics_take_shared_memory_only_where_it_reaches_every_reader() {
         (Iceoryx2, Zenoh),
         "ports follow"
     );
+}
+
+#[test]
+fn latched_topics_take_zenoh_and_the_launcher_of_each_reading_host_holds_them() {
+    let file = fixtures("valid-latched").remove(0);
+    let graph = load(&file, &[], &catalog()).expect("valid");
+    for topic in ["/count", "/stop"] {
+        assert!(graph.topics[topic].latched, "{topic}");
+        assert_eq!(
+            graph.topics[topic].backend,
+            graspflow_transport::Backend::Zenoh,
+            "{topic}: latches are zenoh's"
+        );
+    }
+    let sink = graph.nodes.iter().find(|n| n.id == "sink").expect("sink");
+    assert!(sink.inputs["in"].topic_config().latched, "the subscriber asks the latch");
+    assert_eq!(latched_here(&graph, Some("robot")), ["/count"]);
+    assert_eq!(latched_here(&graph, Some("workstation")), ["/stop"]);
+    let rules = graspflow_launch::acl::rules(&graph, "workstation", None).to_string();
+    assert!(rules.contains(r#""id":"node-relay-asks""#), "{rules}");
+    assert!(rules.contains(r#""id":"latch-answers""#) && rules.contains("stop/@latch"), "{rules}");
 }

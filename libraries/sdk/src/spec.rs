@@ -47,6 +47,9 @@ pub struct PortSpec {
     pub queue: QueuePolicy,
     #[serde(default = "default_max_payload_bytes")]
     pub max_payload_bytes: usize,
+    /// The topic is latched: a starting subscriber takes its last sample (`graspflow_transport::Latch`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub latched: bool,
 }
 
 impl PortSpec {
@@ -57,11 +60,14 @@ impl PortSpec {
             backend,
             queue: QueuePolicy::default(),
             max_payload_bytes: default_max_payload_bytes(),
+            latched: false,
         }
     }
 
     pub fn topic_config(&self) -> TopicConfig {
-        TopicConfig::new(self.topic.clone(), self.backend).with_max_payload_bytes(self.max_payload_bytes)
+        TopicConfig::new(self.topic.clone(), self.backend)
+            .with_max_payload_bytes(self.max_payload_bytes)
+            .latched(self.latched)
     }
 }
 

@@ -5,6 +5,7 @@ use crate::discovery::{self, TopicListing};
 use crate::error::{BackendStartError, PublisherCreateError, SubscriberCreateError};
 use crate::iceoryx_link::{self, IoxNode, IoxPublisher, IoxSubscriber};
 use crate::inbox::Inbox;
+use crate::latch::Latch;
 use crate::publisher::{PubLink, Publisher, RawPublisher};
 use crate::subscriber::{RawSubscriber, SubLink, Subscriber};
 use crate::trace::{TraceSender, Tracer, TRACE_TOPIC};
@@ -119,6 +120,15 @@ impl Bus {
         Ok(RawPublisher::new(topic.clone(), type_hash, publisher_id, link))
     }
 
+    /// Holds `topic`'s last sample for the subscribers that start later ([`Latch`]).
+    pub fn latch(&self, topic: &TopicConfig) -> Result<Latch, SubscriberCreateError> {
+        let backend = Backend::Zenoh;
+        let start = |cause| SubscriberCreateError::Start { topic: topic.name.clone(), backend, cause };
+        let session = self.zenoh().map_err(start)?;
+        Latch::declare(&session, &topic.address(&self.config.prefix))
+            .map_err(|reason| SubscriberCreateError::Port { topic: topic.name.clone(), backend, reason })
+    }
+
     pub fn subscriber<T: Message>(
         &self,
         topic: &TopicConfig,
@@ -149,6 +159,9 @@ impl Bus {
                 let subscriber =
                     zenoh_link::subscriber(&session, &address, Arc::clone(&inbox), topic.max_payload_bytes)
                         .map_err(port)?;
+                if topic.latched {
+                    crate::latch::fetch(&session, &address, &inbox, topic.max_payload_bytes);
+                }
                 SubLink::Zenoh { inbox, _subscriber: subscriber }
             }
             Backend::Iceoryx2 => {

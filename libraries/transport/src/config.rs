@@ -182,11 +182,19 @@ pub struct TopicConfig {
     pub backend: Backend,
     #[serde(default = "default_max_payload_bytes")]
     pub max_payload_bytes: usize,
+    /// A starting subscriber asks the topic's latch for its last sample (zenoh; see [`crate::Latch`]).
+    #[serde(default)]
+    pub latched: bool,
 }
 
 impl TopicConfig {
     pub fn new(name: impl Into<String>, backend: Backend) -> Self {
-        Self { name: name.into(), backend, max_payload_bytes: default_max_payload_bytes() }
+        Self { name: name.into(), backend, max_payload_bytes: default_max_payload_bytes(), latched: false }
+    }
+
+    pub fn latched(mut self, latched: bool) -> Self {
+        self.latched = latched;
+        self
     }
 
     pub fn with_max_payload_bytes(mut self, max_payload_bytes: usize) -> Self {

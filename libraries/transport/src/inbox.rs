@@ -35,6 +35,18 @@ impl Inbox {
         self.ready.notify_one();
     }
 
+    /// Queues `delivery` only if nothing is queued (a latched sample yields to a live one).
+    pub fn push_if_empty(&self, delivery: Delivery) -> bool {
+        let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);
+        if !queue.is_empty() {
+            return false;
+        }
+        queue.push_back(delivery);
+        drop(queue);
+        self.ready.notify_one();
+        true
+    }
+
     /// The oldest delivery, waiting until `deadline` for one to arrive.
     pub fn pop_until(&self, deadline: Instant) -> Option<Delivery> {
         let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);

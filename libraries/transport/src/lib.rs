@@ -11,7 +11,8 @@
 //! a slow subscriber; each subscriber has a bounded queue ([`QueuePolicy`]) whose overflow
 //! drops the oldest sample, counted in [`SubscriberStats::dropped`]. Bad samples (wrong type,
 //! malformed, oversized, foreign) are errors for one receive call and counted; the subscriber
-//! keeps running.
+//! keeps running. A latched zenoh topic ([`TopicConfig::latched`]) also reaches subscribers that
+//! start later: a [`Latch`] holds its last sample and a starting subscriber asks it once.
 
 mod bus;
 mod config;
@@ -19,6 +20,7 @@ mod discovery;
 mod error;
 mod iceoryx_link;
 mod inbox;
+mod latch;
 mod publisher;
 mod stats;
 mod subscriber;
@@ -36,6 +38,7 @@ pub use config::{
 pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
 pub use iceoryx_link::cleanup_dead_nodes;
+pub use latch::{latch_key, Latch, LATCH_WAIT};
 pub use publisher::{Publisher, RawPublisher};
 pub use stats::SubscriberStats;
 pub use subscriber::{RawSample, RawSubscriber, Subscriber};

@@ -384,3 +384,29 @@ fn a_foreign_zenoh_sample_without_header_is_counted() {
     }
     assert!(subscriber.stats().wrong_type >= 1);
 }
+
+#[test]
+fn a_latched_subscriber_starts_with_the_latchs_last_sample() {
+    let p = pair(Variant::ZenohTcp);
+    let latch = p.a.latch(&p.topic).expect("latch");
+    let publisher = p.b.publisher::<Header>(&p.topic).expect("publisher");
+    let deadline = Instant::now() + DEADLINE;
+    while !latch.holds() {
+        assert!(Instant::now() < deadline, "the latch never got a sample");
+        publisher.publish(&header(7)).expect("publish");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let latched = p.topic.clone().latched(true);
+    let mut late = p.b.subscriber::<Header>(&latched, QueuePolicy::Queue(8)).expect("latched subscriber");
+    assert_eq!(receive_n(&mut late, 1), [7], "the latch's sample comes first");
+    let mut plain = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(8)).expect("subscriber");
+    assert!(plain.recv_timeout(QUIET).expect("receive").is_none(), "a plain late subscriber gets nothing");
+}
+
+#[test]
+fn a_latched_subscriber_without_a_latch_starts_empty() {
+    let p = pair(Variant::ZenohTcp);
+    let latched = p.topic.clone().latched(true);
+    let mut subscriber = p.b.subscriber::<Header>(&latched, QueuePolicy::Queue(8)).expect("subscriber");
+    assert!(subscriber.recv_timeout(QUIET).expect("receive").is_none());
+}
