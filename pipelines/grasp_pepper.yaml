@@ -22,26 +22,33 @@ topics:
   # An e-stop holds for an executor that starts (or restarts) after it was published.
   /estop:
     latched: true
+# Every node but the trials driver is restarted when it fails (a crash, a SIGKILL): the others
+# keep running, and a restarted node takes up the graph where it is (`graspflow run` counts the
+# restarts in its summary and report).
 nodes:
   - id: robot
     program: naoqi_joint_states
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {naoqi_sidecar: "127.0.0.1:7460", rate_hz: 50}
     outputs:
       joint_states: {topic: /joint_states}
   - id: camera
     program: camera
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {source: device, device: 0, fps: 30}
     outputs:
       image: {topic: /camera/image}
       camera_info: {topic: /camera/camera_info}
   - id: detector
     program: marker_detector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
       detection: {topic: /marker}
   - id: gaze
     program: gaze
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460"}
     inputs:
       request: {topic: /grasp_request, external: true}
@@ -53,6 +60,7 @@ nodes:
       status: {topic: /gaze/status}
   - id: selector
     program: arm_selector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -60,6 +68,7 @@ nodes:
       choice: {topic: /arm_choice}
   - id: generator
     program: trajectory_generator
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {duration_secs: 3.0}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
@@ -69,6 +78,7 @@ nodes:
       timing: {topic: /trajectory/timing}
   - id: executor
     program: executor
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460", settle_secs: 0.0, close_hand_to: 0.02}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
@@ -81,6 +91,7 @@ nodes:
   # What viewers draw (Foxglove with --view, `graspflow mcap render`); nothing robot-side reads it.
   - id: robot_state
     program: robot_state_publisher
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       joint_states: {topic: /joint_states}
     outputs:
@@ -89,6 +100,7 @@ nodes:
       robot_description: {topic: /robot_description}
   - id: markers
     program: grasp_markers
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /marker}
       trajectory: {topic: /trajectory}

@@ -21,9 +21,13 @@ topics:
   # An e-stop holds for an executor that starts (or restarts) after it was published.
   /estop:
     latched: true
+# Every node but the trials driver is restarted when it fails (a crash, a SIGKILL): the others
+# keep running, and a restarted node takes up the graph where it is (`graspflow run` counts the
+# restarts in its summary and report).
 nodes:
   - id: pepper
     program: pepper_sim
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {fps: 30, seed: 0}
     inputs:
       joint_commands: {topic: /joint_commands}
@@ -36,6 +40,7 @@ nodes:
       scene_markers: {topic: /sim/markers}
   - id: camera
     program: camera
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {source: sim}
     inputs:
       input: {topic: /sim/image, queue: keep_latest}
@@ -44,12 +49,14 @@ nodes:
       camera_info: {topic: /camera/camera_info}
   - id: detector
     program: marker_detector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
       detection: {topic: /marker}
   - id: gaze
     program: gaze
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       request: {topic: /grasp_request}
       detection: {topic: /marker}
@@ -60,6 +67,7 @@ nodes:
       status: {topic: /gaze/status}
   - id: selector
     program: arm_selector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -67,6 +75,7 @@ nodes:
       choice: {topic: /arm_choice}
   - id: generator
     program: trajectory_generator
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {duration_secs: 2.5}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
@@ -76,6 +85,7 @@ nodes:
       timing: {topic: /trajectory/timing}
   - id: executor
     program: executor
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {close_hand_to: 0.02, settle_secs: 0.0}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
@@ -100,6 +110,7 @@ nodes:
   # What viewers draw (Foxglove with --view, `graspflow mcap render`); nothing robot-side reads it.
   - id: robot_state
     program: robot_state_publisher
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       joint_states: {topic: /joint_states}
     outputs:
@@ -108,6 +119,7 @@ nodes:
       robot_description: {topic: /robot_description}
   - id: markers
     program: grasp_markers
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /marker}
       trajectory: {topic: /trajectory}

@@ -17,10 +17,14 @@ topics:
   # An e-stop holds for an executor that starts (or restarts) after it was published.
   /estop:
     latched: true
+# Every node but the trials driver is restarted when it fails (a crash, a SIGKILL): the others
+# keep running, and a restarted node takes up the graph where it is (`graspflow run` counts the
+# restarts in its summary and report).
 nodes:
   - id: pepper
     host: robot
     program: pepper_sim
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {fps: 30, seed: 0}
     inputs:
       joint_commands: {topic: /joint_commands}
@@ -34,6 +38,7 @@ nodes:
   - id: camera
     host: robot
     program: camera
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {source: sim}
     inputs:
       input: {topic: /sim/image, queue: keep_latest}
@@ -43,6 +48,7 @@ nodes:
   - id: detector
     host: workstation
     program: marker_detector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
@@ -50,6 +56,7 @@ nodes:
   - id: gaze
     host: robot
     program: gaze
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       request: {topic: /grasp_request}
       detection: {topic: /marker}
@@ -61,6 +68,7 @@ nodes:
   - id: selector
     host: workstation
     program: arm_selector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -69,6 +77,7 @@ nodes:
   - id: generator
     host: workstation
     program: trajectory_generator
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {duration_secs: 2.5}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
@@ -79,6 +88,7 @@ nodes:
   - id: executor
     host: robot
     program: executor
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     params: {close_hand_to: 0.02, settle_secs: 0.0}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
@@ -105,6 +115,7 @@ nodes:
   - id: robot_state
     host: robot
     program: robot_state_publisher
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       joint_states: {topic: /joint_states}
     outputs:
@@ -114,6 +125,7 @@ nodes:
   - id: markers
     host: workstation
     program: grasp_markers
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
     inputs:
       detection: {topic: /marker}
       trajectory: {topic: /trajectory}

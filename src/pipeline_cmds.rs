@@ -3,7 +3,6 @@
 use crate::args::seconds;
 use crate::builtin::load;
 use anyhow::{bail, Result};
-use graspflow_launch::hosts::HostSummary;
 use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC};
 use graspflow_launch::{Graph, RunOptions, StopReason};
 use std::fmt::Write as _;
@@ -177,7 +176,7 @@ impl RunArgs {
         if stages.frames > 0 {
             print!("hop trace: {}", stages.render());
         }
-        print_reports(&summary.reports, &stages, &summary.hosts, self.json);
+        print_reports(&summary, &stages, self.json);
         if let StopReason::NodeFailed { id, status } = summary.reason {
             bail!(
                 "node {id} failed ({status}) and may not be restarted again; see {}",
@@ -229,14 +228,10 @@ fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
 
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
 /// when one node wrote one, else an object of reports by node id, with the hop trace's stages
-/// as `latency_stages_ms` when frames were traced.
-fn print_reports(
-    reports: &[(String, serde_json::Value)],
-    stages: &StageTable,
-    hosts: &[HostSummary],
-    json: bool,
-) {
-    for (id, report) in reports {
+/// as `latency_stages_ms` when frames were traced, the other hosts as `hosts`, and the nodes that
+/// were restarted, with how often, as `restarts`.
+fn print_reports(summary: &graspflow_launch::RunSummary, stages: &StageTable, json: bool) {
+    for (id, report) in &summary.reports {
         println!("report of node {id}:");
         match report.as_object() {
             Some(fields) => fields.iter().for_each(|(key, value)| println!("  {key:<24} {}", show(value))),
@@ -244,16 +239,30 @@ fn print_reports(
         }
     }
     if json {
-        let line = match reports {
+        let line = match summary.reports.as_slice() {
             [(_, report)] => report.clone(),
-            _ => serde_json::Value::Object(reports.iter().cloned().collect()),
+            reports => serde_json::Value::Object(reports.iter().cloned().collect()),
         };
-        let mut line = with_stages(line, stages);
-        if let (Some(fields), false) = (line.as_object_mut(), hosts.is_empty()) {
-            fields.insert("hosts".into(), serde_json::json!(hosts));
-        }
-        println!("{line}");
+        println!("{}", with_run_facts(with_stages(line, stages), summary));
     }
+}
+
+/// The JSON report line with the other hosts and the restarts, where there were any.
+fn with_run_facts(mut line: serde_json::Value, summary: &graspflow_launch::RunSummary) -> serde_json::Value {
+    let Some(fields) = line.as_object_mut() else { return line };
+    if !summary.hosts.is_empty() {
+        fields.insert("hosts".into(), serde_json::json!(summary.hosts));
+    }
+    let restarts: serde_json::Map<String, serde_json::Value> = summary
+        .nodes
+        .iter()
+        .filter(|node| node.starts > 1)
+        .map(|node| (node.id.clone(), serde_json::json!(node.starts - 1)))
+        .collect();
+    if !restarts.is_empty() {
+        fields.insert("restarts".into(), restarts.into());
+    }
+    line
 }
 
 fn with_stages(mut line: serde_json::Value, stages: &StageTable) -> serde_json::Value {

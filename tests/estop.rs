@@ -7,11 +7,10 @@
 mod common;
 
 use common::hosts::{run_log, scratch, wait_until, GRASPFLOW};
-use std::io::{BufRead, BufReader};
+use common::watched::{pid_in, Watched};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::{channel, Receiver};
-use std::time::{Duration, Instant};
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 const DEADLINE: Duration = Duration::from_secs(240);
 const RESTART: &str = "    restart: {policy: on-failure, max_restarts: 1, backoff_secs: 6}\n";
@@ -20,56 +19,23 @@ const RESTART: &str = "    restart: {policy: on-failure, max_restarts: 1, backof
 fn pipeline(dir: &Path, prefix: &str) -> std::path::PathBuf {
     let path = common::isolated_grasp_sim(dir, prefix);
     let text = std::fs::read_to_string(&path).expect("the isolated pipeline");
-    let executor = "  - id: executor\n    program: executor\n";
+    let executor = "  - id: executor\n    program: executor\n    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}\n";
     assert!(text.contains(executor), "the executor's entry changed: update this test");
-    std::fs::write(&path, text.replace(executor, &format!("{executor}{RESTART}"))).expect("write pipeline");
+    let slow = format!("  - id: executor\n    program: executor\n{RESTART}");
+    std::fs::write(&path, text.replace(executor, &slow)).expect("write pipeline");
     path
 }
 
-/// The launcher, interrupted when the test ends, also when it fails.
-struct Launcher(Child);
-
-impl Drop for Launcher {
-    fn drop(&mut self) {
-        let _ = Command::new("kill").args(["-INT", &self.0.id().to_string()]).status();
-        let deadline = Instant::now() + DEADLINE;
-        while self.0.try_wait().ok().flatten().is_none() && Instant::now() < deadline {
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
+/// `graspflow run` of the main job for many trials, its lines watched.
+fn launch(pipeline: &Path, dir: &Path) -> Watched {
+    let mut command = Command::new(GRASPFLOW);
+    command.arg("run").arg(pipeline).args(["--set", "trials.count=1000", "--run-dir"]).arg(dir.join("runs"));
+    Watched::spawn(command, DEADLINE)
 }
 
-/// `graspflow run` with its stderr lines (the launcher's own) sent to the receiver.
-fn launch(pipeline: &Path, dir: &Path) -> (Launcher, Receiver<String>) {
-    let mut child = Command::new(GRASPFLOW)
-        .arg("run")
-        .arg(pipeline)
-        .args(["--set", "trials.count=1000", "--run-dir"])
-        .arg(dir.join("runs"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("graspflow run");
-    let (tx, rx) = channel();
-    let stderr = child.stderr.take().expect("stderr");
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
-    (Launcher(child), rx)
-}
-
-/// The pid in the next launcher line that says `needle` ("started node=executor pid=N").
-fn next_pid(lines: &Receiver<String>, needle: &str) -> Option<i32> {
-    let deadline = Instant::now() + DEADLINE;
-    while let Some(left) = deadline.checked_duration_since(Instant::now()) {
-        let line = lines.recv_timeout(left).ok()?;
-        if line.contains(needle) {
-            return line.rsplit("pid=").next().and_then(|pid| pid.trim().parse().ok());
-        }
-    }
-    None
+/// The pid of the executor's next start.
+fn executor_start(launcher: &Watched) -> Option<i32> {
+    launcher.next_line("started node=executor").as_deref().and_then(pid_in)
 }
 
 struct Bus<'a> {
@@ -117,9 +83,9 @@ fn current_executor_log(runs: &Path) -> String {
 fn a_stop_published_while_no_executor_runs_holds_the_next_one_until_released() {
     let (dir, prefix) = scratch("estop");
     let pipeline = pipeline(&dir, &prefix);
-    let (launcher, lines) = launch(&pipeline, &dir);
+    let launcher = launch(&pipeline, &dir);
     let runs = dir.join("runs");
-    let executor = next_pid(&lines, "started node=executor").expect("the executor's start");
+    let executor = executor_start(&launcher).expect("the executor's start");
     wait_until("a first grasp", || {
         run_log(&runs, "trials.log").is_some_and(|l| l.contains("success trial="))
     });
@@ -129,7 +95,7 @@ fn a_stop_published_while_no_executor_runs_holds_the_next_one_until_released() {
     let killed = Command::new("kill").args(["-KILL", &executor.to_string()]).status();
     assert!(killed.is_ok_and(|s| s.success()), "SIGKILL the executor");
     bus.estop(true);
-    let restarted = next_pid(&lines, "started node=executor").expect("the executor's restart");
+    let restarted = executor_start(&launcher).expect("the executor's restart");
     assert_ne!(restarted, executor);
     wait_until("the restarted executor to take the latched stop", || {
         current_executor_log(&runs).contains("emergency stop engaged")

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod hosts;
+pub mod watched;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Output};
