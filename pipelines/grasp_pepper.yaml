@@ -1,6 +1,7 @@
 # The same graph on a real Pepper: the simulator is replaced by a camera and the NAOqi bridge.
 #
-#   1. On a machine that reaches the robot (or on the robot itself), with `pip install qi`:
+#   1. On the machine that runs this graph, as its user (the sidecar's unix socket,
+#      /tmp/graspflow-naoqi/sidecar.sock, is that user's alone), with `pip install qi`:
 #        python3 nodes/executor/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
 #   2. graspflow run pipelines/grasp_pepper.yaml        (built with --features opencv for the camera)
 #   3. Put the cube down anywhere on the marked band, then ask for one grasp (the head finds it):
@@ -29,7 +30,7 @@ nodes:
   - id: robot
     program: naoqi_joint_states
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {naoqi_sidecar: "127.0.0.1:7460", rate_hz: 50}
+    params: {rate_hz: 50}
     outputs:
       joint_states: {topic: /joint_states}
   - id: camera
@@ -49,7 +50,7 @@ nodes:
   - id: gaze
     program: gaze
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460"}
+    params: {backend: naoqi}
     inputs:
       request: {topic: /grasp_request, external: true}
       detection: {topic: /marker}
@@ -79,7 +80,7 @@ nodes:
   - id: executor
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {backend: naoqi, naoqi_sidecar: "127.0.0.1:7460", settle_secs: 0.0, close_hand_to: 0.02}
+    params: {backend: naoqi, settle_secs: 0.0, close_hand_to: 0.02}
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}

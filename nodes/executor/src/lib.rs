@@ -22,12 +22,13 @@
 //!
 //! Backends: `topic` (default) streams the set-points on `joint_commands`, which the simulator
 //! (or any bridge) follows; `naoqi` also hands each validated plan to the NAOqi sidecar
-//! (`naoqi/graspflow_naoqi.py`, at `naoqi_sidecar`), which runs it with
+//! (`naoqi/graspflow_naoqi.py`, at the unix socket `naoqi_sidecar`; it checks limits and speeds
+//! again itself), which runs it with
 //! `ALMotion.angleInterpolation`, and sends it every stop. The companion program
 //! **`naoqi_joint_states`** ([`naoqi_node`]) publishes the robot's measured angles from the same
 //! sidecar as `joint_states`.
 //!
-//! Parameters (defaults): `backend` (`topic`), `naoqi_sidecar` (`127.0.0.1:7460`),
+//! Parameters (defaults): `backend` (`topic`), `naoqi_sidecar` (`/tmp/graspflow-naoqi/sidecar.sock`),
 //! `control_rate_hz` (50), `path_tolerance_rad` (0.25),
 //! `goal_tolerance_rad` (0.05), `goal_time_secs` (1.0), `watchdog_secs` (0.1),
 //! `start_tolerance_rad` (0.1), `max_acceleration_rad_per_s2` (40), `settle_secs` (0.5),

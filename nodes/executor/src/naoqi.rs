@@ -1,13 +1,13 @@
 //! The NAOqi robot backend: a client of the Python sidecar (`naoqi/graspflow_naoqi.py`), which
 //! forwards validated trajectories to `ALMotion.angleInterpolation` on the robot, stops them with
 //! `killTasksUsingResources`, and reads the measured angles. One JSON line per request and reply,
-//! over loopback TCP.
+//! over a unix socket only the sidecar's user may open.
 
 use crate::plan::Plan;
 use graspflow_sdk::{Context, NodeError};
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Write};
-use std::net::{TcpStream, ToSocketAddrs};
+use std::os::unix::net::UnixStream;
 use std::time::Duration;
 
 /// How long the sidecar may take to answer; NAOqi calls used here return at once.
@@ -23,15 +23,19 @@ pub enum SidecarError {
     Refused { address: String, op: &'static str, message: String },
 }
 
+/// Where the sidecar listens unless told otherwise (its `--listen`).
+pub const DEFAULT_SIDECAR: &str = "/tmp/graspflow-naoqi/sidecar.sock";
+
 /// The robot backend a node's `backend` parameter names: `topic` (none: set-points on a topic
-/// only) or `naoqi` (the sidecar at `naoqi_sidecar`, default 127.0.0.1:7460, connected now).
+/// only) or `naoqi` (the sidecar at the unix socket `naoqi_sidecar`, default [`DEFAULT_SIDECAR`],
+/// connected now).
 pub fn backend_from_params(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeError> {
     let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
     let backend: String = ctx.param_or("backend", "topic".to_string())?;
     match backend.as_str() {
         "topic" => Ok(None),
         "naoqi" => {
-            let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
+            let address: String = ctx.param_or("naoqi_sidecar", DEFAULT_SIDECAR.to_string())?;
             NaoqiSidecar::connect(&address).map(Some).map_err(|err| fail(err.to_string()))
         }
         other => Err(fail(format!("parameter backend: {other:?} is not a backend (topic | naoqi)"))),
@@ -41,18 +45,16 @@ pub fn backend_from_params(ctx: &Context) -> Result<Option<NaoqiSidecar>, NodeEr
 #[derive(Debug)]
 pub struct NaoqiSidecar {
     address: String,
-    writer: TcpStream,
-    reader: BufReader<TcpStream>,
+    writer: UnixStream,
+    reader: BufReader<UnixStream>,
 }
 
 impl NaoqiSidecar {
+    /// Connects to the sidecar's unix socket at `address` (a path).
     pub fn connect(address: &str) -> Result<Self, SidecarError> {
         let fail = |cause: String| SidecarError::Connect { address: address.to_string(), cause };
-        let target = address.to_socket_addrs().map_err(|e| fail(e.to_string()))?.next();
-        let target = target.ok_or_else(|| fail("no address".into()))?;
-        let stream = TcpStream::connect_timeout(&target, REPLY_TIMEOUT).map_err(|e| fail(e.to_string()))?;
+        let stream = UnixStream::connect(address).map_err(|e| fail(e.to_string()))?;
         stream.set_read_timeout(Some(REPLY_TIMEOUT)).map_err(|e| fail(e.to_string()))?;
-        stream.set_nodelay(true).map_err(|e| fail(e.to_string()))?;
         let reader = BufReader::new(stream.try_clone().map_err(|e| fail(e.to_string()))?);
         Ok(Self { address: address.to_string(), writer: stream, reader })
     }

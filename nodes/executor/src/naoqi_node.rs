@@ -1,7 +1,7 @@
 //! The `naoqi_joint_states` node program: the robot's measured head, arm and hand angles, read
 //! through the NAOqi sidecar (`ALMotion.getAngles(names, True)`) at `rate_hz` (50) and published
 //! on `joint_states` (`sensor_msgs/msg/JointState`, the simulator's joint order). Parameters:
-//! `naoqi_sidecar` (`127.0.0.1:7460`), `rate_hz` (50), `urdf` (the committed Pepper, for the names).
+//! `naoqi_sidecar` (`/tmp/graspflow-naoqi/sidecar.sock`), `rate_hz` (50), `urdf` (the committed Pepper, for the names).
 
 use crate::naoqi::NaoqiSidecar;
 use graspflow_robot::{default_urdf, Pepper};
@@ -17,7 +17,11 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "naoqi_joint_states",
     summary: "a real Pepper's measured joint angles, through the NAOqi sidecar",
     params: &[
-        ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's address (127.0.0.1:7460)"),
+        ParamInfo::new(
+            "naoqi_sidecar",
+            ParamKind::String,
+            "the NAOqi sidecar's unix socket (/tmp/graspflow-naoqi/sidecar.sock)",
+        ),
         ParamInfo::new("rate_hz", ParamKind::PositiveNumber, "joint states per second (50)"),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
     ],
@@ -32,7 +36,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| fail(format!("parameter urdf: {err}")))?;
     let names: Vec<String> = pepper.body_joints().iter().map(|joint| joint.name.clone()).collect();
-    let address: String = ctx.param_or("naoqi_sidecar", "127.0.0.1:7460".to_string())?;
+    let address: String = ctx.param_or("naoqi_sidecar", crate::naoqi::DEFAULT_SIDECAR.to_string())?;
     let mut robot = NaoqiSidecar::connect(&address).map_err(|err| fail(err.to_string()))?;
     let period = Duration::from_secs_f64(1.0 / ctx.param_or::<f64>("rate_hz", 50.0)?);
     let states = ctx.output::<JointState>("joint_states")?;

@@ -35,7 +35,11 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("close_secs", ParamKind::PositiveNumber, "time the hand takes to close (0.6)"),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
         ParamInfo::new("backend", ParamKind::String, "topic (set-points on joint_commands) | naoqi (topic)"),
-        ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's address (127.0.0.1:7460)"),
+        ParamInfo::new(
+            "naoqi_sidecar",
+            ParamKind::String,
+            "the NAOqi sidecar's unix socket (/tmp/graspflow-naoqi/sidecar.sock)",
+        ),
     ],
     inputs: Ports::Fixed(&[
         PortInfo { name: "trajectory", msg_type: Some(JointTrajectory::TYPE_NAME) },

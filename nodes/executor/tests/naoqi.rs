@@ -1,6 +1,7 @@
 //! The NAOqi backend against a fake NAOqi: the Python sidecar (real libqi, `pip install qi`)
 //! turns a validated plan into `ALMotion.angleInterpolation`, a stop into
-//! `killTasksUsingResources`, and reads angles back; malformed requests are refused by name.
+//! `killTasksUsingResources`, and reads angles back; malformed requests, and plans or set-points
+//! past the joints' limits or speeds, are refused by name; its socket is its user's alone.
 
 mod common;
 
@@ -45,7 +46,7 @@ fn python(args: &[&str]) -> Killed {
     Killed(Command::new("python3").args(args).stdout(Stdio::null()).spawn().expect("python3"))
 }
 
-/// A fake NAOqi and a sidecar connected to it; the sidecar's address and the call record.
+/// A fake NAOqi and a sidecar connected to it; the sidecar's socket and the call record.
 fn bridge(dir: &std::path::Path) -> (Vec<Killed>, String, std::path::PathBuf) {
     let record = dir.join("calls.jsonl");
     let naoqi = format!("tcp://127.0.0.1:{}", free_port());
@@ -56,7 +57,7 @@ fn bridge(dir: &std::path::Path) -> (Vec<Killed>, String, std::path::PathBuf) {
         "--record",
         record.to_str().unwrap_or(""),
     ]);
-    let listen = format!("127.0.0.1:{}", free_port());
+    let listen = dir.join("sidecar").join("sidecar.sock").display().to_string();
     std::thread::sleep(Duration::from_millis(300));
     let sidecar = python(&[&format!("{DIR}/graspflow_naoqi.py"), "--naoqi", &naoqi, "--listen", &listen]);
     (vec![sidecar, fake], listen, record)
@@ -141,8 +142,70 @@ fn head_set_points_reach_set_angles_with_their_speed_fraction() {
 
 #[test]
 fn no_sidecar_is_a_connect_error_naming_the_address() {
-    let address = format!("127.0.0.1:{}", free_port());
+    let address = std::env::temp_dir().join(format!("gf-test-no-sidecar-{}.sock", std::process::id()));
+    let address = address.display().to_string();
     let err = NaoqiSidecar::connect(&address).expect_err("nothing listens");
     assert!(matches!(err, SidecarError::Connect { .. }));
     assert!(err.to_string().contains(&address), "{err}");
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("gf-test-naoqi-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn refused(result: Result<(), SidecarError>, what: &str) -> String {
+    match result {
+        Err(SidecarError::Refused { message, .. }) => message,
+        other => panic!("{what} was not refused: {other:?}"),
+    }
+}
+
+#[test]
+fn the_sidecar_refuses_plans_and_set_points_past_the_limits_by_joint() {
+    let dir = scratch("limits");
+    let (_processes, address, record) = bridge(&dir);
+    let mut robot = connect(&address);
+    let mut outside = plan();
+    let elbow_roll = outside.joint_names.iter().position(|n| n == "LElbowRoll").expect("LElbowRoll");
+    outside.positions[10][elbow_roll] = 0.5;
+    let message = refused(robot.execute(&outside), "an elbow past its limit");
+    assert!(message.contains("joint LElbowRoll: 0.5000 rad is outside its limits"), "{message}");
+    let mut fast = plan();
+    fast.times_secs.iter_mut().for_each(|t| *t /= 100.0);
+    let message = refused(robot.execute(&fast), "a plan 100 times too fast");
+    assert!(message.contains("rad/s is faster than its"), "{message}");
+    let message = refused(robot.set_angles(&["HeadPitch"], &[1.2], 0.3), "a head past its limit");
+    assert!(message.contains("joint HeadPitch: 1.2000 rad is outside its limits"), "{message}");
+    assert!(
+        calls(&record).iter().all(|c| c["call"] != "angleInterpolation" && c["call"] != "setAngles"),
+        "a refused request reached ALMotion"
+    );
+}
+
+#[test]
+fn the_sidecars_socket_is_its_users_alone() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("socket");
+    let (_processes, address, _) = bridge(&dir);
+    connect(&address);
+    let mode = |path: &std::path::Path| std::fs::metadata(path).expect("stat").permissions().mode() & 0o777;
+    let socket = std::path::Path::new(&address);
+    assert_eq!(mode(socket), 0o600, "the socket");
+    assert_eq!(mode(socket.parent().expect("its folder")), 0o700, "its folder");
+
+    let open = dir.join("open");
+    std::fs::create_dir_all(&open).expect("a folder");
+    std::fs::set_permissions(&open, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    let listen = open.join("sidecar.sock");
+    let output = Command::new("python3")
+        .args([&format!("{DIR}/graspflow_naoqi.py"), "--naoqi", "tcp://127.0.0.1:9", "--listen"])
+        .arg(&listen)
+        .output()
+        .expect("python3");
+    let text = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success() && !listen.exists(), "{text}");
+    assert!(text.contains("must belong to this user and be closed to others"), "{text}");
 }

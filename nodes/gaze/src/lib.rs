@@ -31,7 +31,7 @@
 //! pipeline is validated, `speed_fraction` (0.3, in (0, 1]), `servo_gain` (0.9),
 //! `command_rate_hz` (50), `backend` (`topic`: set-points on `head_commands`; `naoqi`: also
 //! `ALMotion.setAngles` with `speed_fraction` through the NAOqi sidecar), `naoqi_sidecar`
-//! (127.0.0.1:7460), `urdf` (the committed Pepper).
+//! (`/tmp/graspflow-naoqi/sidecar.sock`), `urdf` (the committed Pepper).
 
 mod gaze;
 mod head;

@@ -44,7 +44,11 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ),
         ParamInfo::new("command_rate_hz", ParamKind::PositiveNumber, "head set-points per second (50)"),
         ParamInfo::new("backend", ParamKind::String, "topic | naoqi (topic)"),
-        ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's address (127.0.0.1:7460)"),
+        ParamInfo::new(
+            "naoqi_sidecar",
+            ParamKind::String,
+            "the NAOqi sidecar's unix socket (/tmp/graspflow-naoqi/sidecar.sock)",
+        ),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
     ],
     inputs: Ports::Fixed(&[
