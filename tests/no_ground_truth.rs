@@ -4,33 +4,14 @@
 //! arm acts only on the gaze's ready views. Gaze
 //! parameters outside Pepper's head limits are refused when the file is validated.
 
+mod common;
+
+use common::catalog;
 use graspflow_launch::load;
 use graspflow_schemas::graspflow_msgs::{GraspRequest, SimScene};
 use graspflow_schemas::Message;
-use graspflow_sdk::ProgramInfo;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn catalog() -> Vec<ProgramInfo> {
-    vec![
-        graspflow_sim::node::PROGRAM,
-        graspflow_camera::node::PROGRAM,
-        graspflow_detector::node::PROGRAM,
-        graspflow_gaze::node::PROGRAM,
-        graspflow_selector::node::PROGRAM,
-        graspflow_generator::node::PROGRAM,
-        graspflow_executor::node::PROGRAM,
-        graspflow_executor::naoqi_node::PROGRAM,
-        graspflow_trials::node::PROGRAM,
-        graspflow_recorder::PROGRAM,
-        graspflow_visualizer::state_node::PROGRAM,
-        graspflow_visualizer::markers_node::PROGRAM,
-        graspflow_foxglove::node::PROGRAM,
-        graspflow_echo::PROGRAM,
-        graspflow_testkit::COUNTER,
-        graspflow_testkit::SINK,
-    ]
-}
 
 fn shipped() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");

@@ -43,3 +43,25 @@ pub fn isolated_grasp_sim(dir: &Path, prefix: &str) -> PathBuf {
         .expect("read pipelines/grasp_sim.yaml");
     isolate(&committed, dir, prefix, "grasp-sim")
 }
+
+/// Every built-in program, as `graspflow nodes` lists them.
+pub fn catalog() -> Vec<graspflow_sdk::ProgramInfo> {
+    vec![
+        graspflow_sim::node::PROGRAM,
+        graspflow_camera::node::PROGRAM,
+        graspflow_detector::node::PROGRAM,
+        graspflow_gaze::node::PROGRAM,
+        graspflow_selector::node::PROGRAM,
+        graspflow_generator::node::PROGRAM,
+        graspflow_executor::node::PROGRAM,
+        graspflow_executor::naoqi_node::PROGRAM,
+        graspflow_trials::node::PROGRAM,
+        graspflow_recorder::PROGRAM,
+        graspflow_visualizer::state_node::PROGRAM,
+        graspflow_visualizer::markers_node::PROGRAM,
+        graspflow_foxglove::node::PROGRAM,
+        graspflow_echo::PROGRAM,
+        graspflow_testkit::COUNTER,
+        graspflow_testkit::SINK,
+    ]
+}

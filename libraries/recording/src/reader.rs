@@ -1,9 +1,10 @@
 //! Reading a recording whole, including damaged ones: whatever can be read is kept, and what
 //! could not be is said in `damage`, never a panic.
 
-use mcap::read::{ChunkReader, LinearReader, Options};
+use mcap::read::{LinearReader, Options};
 use mcap::records::{ChunkHeader, Record};
 use std::collections::BTreeMap;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -115,16 +116,51 @@ impl Recording {
 /// Chunks graspflow writes are a few megabytes; a larger claim is a damaged header.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 
-fn read_chunk<'a>(header: ChunkHeader, data: &'a [u8]) -> Result<Vec<Record<'a>>, String> {
-    // The mcap crate reserves the claimed size up front: check it before it does.
+/// A chunk's records. The chunk is decompressed here, growing with what the data really holds
+/// (never reserving what a header claims), checked against its size and CRC, and parsed as a
+/// buffer of known length, which bounds every record length inside it: the mcap crate's own
+/// chunk reader reserves whatever a record inside claims, and a forged one aborts the process.
+fn read_chunk(header: ChunkHeader, data: &[u8]) -> Result<Vec<Record<'static>>, String> {
     if header.uncompressed_size > MAX_CHUNK_BYTES {
         return Err(format!("its header claims {} bytes uncompressed", header.uncompressed_size));
     }
-    let parse = || ChunkReader::new(header, data).and_then(Iterator::collect::<Result<Vec<_>, _>>);
+    let content = decompress(&header, data)?;
+    if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
+        return Err("its records do not match its CRC".into());
+    }
+    let parse = || {
+        LinearReader::sans_magic(&content)
+            .map(|r| r.map(Record::into_owned))
+            .collect::<Result<Vec<_>, mcap::McapError>>()
+    };
     match std::panic::catch_unwind(parse) {
         Ok(records) => records.map_err(|err| err.to_string()),
         Err(_) => Err("the MCAP parser failed on it".into()),
     }
+}
+
+fn decompress(header: &ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+    let content = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => {
+            let decoder = zstd::stream::read::Decoder::new(data).map_err(|err| format!("zstd: {err}"))?;
+            let mut content = Vec::new();
+            decoder
+                .take(header.uncompressed_size + 1)
+                .read_to_end(&mut content)
+                .map_err(|err| format!("zstd: {err}"))?;
+            content
+        }
+        other => return Err(format!("compression {other:?} is not one graspflow reads (zstd or none)")),
+    };
+    if content.len() as u64 != header.uncompressed_size {
+        return Err(format!(
+            "it holds {} bytes uncompressed, not the {} its header claims",
+            content.len(),
+            header.uncompressed_size
+        ));
+    }
+    Ok(content)
 }
 
 #[derive(Default)]
