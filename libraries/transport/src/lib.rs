@@ -22,6 +22,7 @@ mod iceoryx_link;
 mod inbox;
 mod latch;
 mod publisher;
+mod sequences;
 mod stats;
 mod subscriber;
 pub mod trace;
@@ -40,6 +41,7 @@ pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveEr
 pub use iceoryx_link::cleanup_dead_nodes;
 pub use latch::{latch_key, Latch, LATCH_WAIT};
 pub use publisher::{Publisher, RawPublisher};
+pub use sequences::MAX_TRACKED_PUBLISHERS;
 pub use stats::SubscriberStats;
 pub use subscriber::{RawSample, RawSubscriber, Subscriber};
 pub use wire::{WireHeader, WIRE_HEADER_LEN};

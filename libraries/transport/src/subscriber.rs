@@ -4,13 +4,13 @@ use crate::config::{Backend, QueuePolicy, TopicConfig};
 use crate::error::ReceiveError;
 use crate::iceoryx_link::{IoxSample, IoxSubscriber};
 use crate::inbox::{Delivery, Inbox};
+use crate::sequences::Sequences;
 use crate::stats::{Counters, SubscriberStats};
 use crate::trace::{monotonic_nanos, Tracer};
 use crate::wire::WireHeader;
 use crate::zenoh_link::ZenohSubscriber;
 use graspflow_schemas::graspflow_msgs::TRACE_RECEIVED;
 use graspflow_schemas::Message;
-use std::collections::HashMap;
 use std::marker::PhantomData;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -33,7 +33,7 @@ pub struct RawSubscriber {
     policy: QueuePolicy,
     link: SubLink,
     counters: Arc<Counters>,
-    last_seq: HashMap<u64, u64>,
+    sequences: Sequences,
 }
 
 impl std::fmt::Debug for RawSubscriber {
@@ -47,7 +47,7 @@ impl std::fmt::Debug for RawSubscriber {
 
 impl RawSubscriber {
     pub(crate) fn new(topic: TopicConfig, policy: QueuePolicy, link: SubLink) -> Self {
-        Self { topic, policy, link, counters: Arc::default(), last_seq: HashMap::new() }
+        Self { topic, policy, link, counters: Arc::default(), sequences: Sequences::default() }
     }
 
     pub fn topic(&self) -> &str {
@@ -135,11 +135,9 @@ impl RawSubscriber {
     }
 
     fn count_gap(&mut self, header: &WireHeader) {
-        let previous = self.last_seq.insert(header.publisher_id, header.seq);
-        if let Some(previous) = previous {
-            if header.seq > previous + 1 {
-                Counters::add(&self.counters.dropped, header.seq - previous - 1);
-            }
+        let lost = self.sequences.gap(header.publisher_id, header.seq);
+        if lost > 0 {
+            Counters::add(&self.counters.dropped, lost);
         }
     }
 
