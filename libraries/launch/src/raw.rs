@@ -32,6 +32,9 @@ pub struct RawTopic {
     pub backend: TopicBackend,
     /// Largest payload accepted on this topic, bytes.
     pub max_payload_bytes: Option<usize>,
+    /// The most each zenoh subscriber of this topic holds in its queue, bytes (default 64 MiB);
+    /// the oldest samples go past it. All subscribers' together must fit in the host's memory.
+    pub max_queued_bytes: Option<usize>,
     /// Keep the last sample for subscribers that start later (state that must hold, such as an
     /// e-stop): each host's launcher holds it and a starting subscriber asks for it. zenoh only.
     #[serde(default)]

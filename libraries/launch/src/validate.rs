@@ -4,7 +4,7 @@ use crate::diagnostic::Diagnostic;
 use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue};
 use graspflow_sdk::{PortSpec, Ports, ProgramInfo};
-use graspflow_transport::{default_max_payload_bytes, Backend, QueuePolicy};
+use graspflow_transport::{default_max_payload_bytes, default_max_queued_bytes, Backend, QueuePolicy};
 use serde_saphyr::{Location, Spanned};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
@@ -27,6 +27,7 @@ pub fn validate(raw: &RawPipeline, file: &Path, catalog: &[ProgramInfo]) -> Resu
     let mut nodes: Vec<GraphNode> = raw.nodes.iter().filter_map(|node| checker.node(node, raw)).collect();
     let mut topics = checker.topics(raw, &mut nodes);
     crate::backend::resolve(raw, &mut nodes, &mut topics);
+    checker.queued_bytes(raw, &nodes);
     let bus = checker.bus(raw);
     if checker.diagnostics.is_empty() {
         let name = raw.name.clone().unwrap_or_else(|| file_stem(file));
@@ -41,6 +42,43 @@ fn file_stem(file: &Path) -> String {
 }
 
 impl Checker<'_> {
+    /// Each topic's queue holds at least one of its payloads, and the zenoh subscribers of each
+    /// host together may queue no more than this host's memory.
+    fn queued_bytes(&mut self, raw: &RawPipeline, nodes: &[GraphNode]) {
+        for (name, topic) in &raw.topics {
+            let payload = topic.max_payload_bytes.unwrap_or_else(default_max_payload_bytes);
+            let queued = topic.max_queued_bytes.unwrap_or_else(default_max_queued_bytes);
+            if payload > queued {
+                let message = format!("topic {name}: max_payload_bytes ({payload}) is more than max_queued_bytes ({queued}): a subscriber's queue could not hold one sample");
+                self.error(&first_use(raw, name), message);
+            }
+        }
+        let Some(memory) = host_memory_bytes() else { return };
+        let mut by_host: BTreeMap<Option<&str>, u64> = BTreeMap::new();
+        for node in nodes {
+            let queued = node
+                .inputs
+                .values()
+                .filter(|p| p.backend == Backend::Zenoh)
+                .map(|p| p.max_queued_bytes as u64);
+            *by_host.entry(node.host.as_deref()).or_default() += queued.sum::<u64>();
+        }
+        for (host, total) in by_host.into_iter().filter(|(_, total)| *total > memory) {
+            let on = host.map_or(String::new(), |h| format!(" on host {h}"));
+            let at = raw
+                .nodes
+                .iter()
+                .find(|n| n.host.as_deref() == host)
+                .map_or(Location::UNKNOWN, |n| n.id.referenced);
+            let message = format!(
+                "the zenoh subscribers{on} may queue {} MiB in all (max_queued_bytes of each topic, per subscriber), more than this host's {} MiB of memory: lower max_queued_bytes in the topics section",
+                total >> 20,
+                memory >> 20
+            );
+            self.error(&at, message);
+        }
+    }
+
     /// The bus section, its certificates folder taken relative to the file; the fields the
     /// launcher sets (a session's id, the router's rules, the certificate presented) may not come
     /// from a file.
@@ -224,6 +262,8 @@ impl Checker<'_> {
         let mut spec = PortSpec::new(port.topic.value.clone(), msg_type, backend);
         spec.max_payload_bytes =
             topic.and_then(|t| t.max_payload_bytes).unwrap_or_else(default_max_payload_bytes);
+        spec.max_queued_bytes =
+            topic.and_then(|t| t.max_queued_bytes).unwrap_or_else(default_max_queued_bytes);
         spec.queue = self.queue(id, name, port)?;
         spec.latched = topic.is_some_and(|t| t.latched);
         if !port.topic.value.starts_with('/') || port.topic.value.contains(['*', '$', '?', '#', ' ']) {
@@ -407,6 +447,14 @@ fn shared_memory_across_hosts(raw: &RawPipeline, topic: &GraphTopic, subscriber:
 enum Side {
     Input,
     Output,
+}
+
+/// This host's memory (`MemTotal` of /proc/meminfo), bytes; `None` where it cannot be read.
+fn host_memory_bytes() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = meminfo.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 /// Where the file first names `topic` in a node's port (or the first node, if none does).

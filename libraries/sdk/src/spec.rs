@@ -2,7 +2,9 @@
 //! outputs and bus settings. It arrives as a JSON file named on the command line
 //! (`--spec <file>`), never through environment variables, so a node can be run by hand.
 
-use graspflow_transport::{default_max_payload_bytes, Backend, BusConfig, QueuePolicy, TopicConfig};
+use graspflow_transport::{
+    default_max_payload_bytes, default_max_queued_bytes, Backend, BusConfig, QueuePolicy, TopicConfig,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -47,6 +49,9 @@ pub struct PortSpec {
     pub queue: QueuePolicy,
     #[serde(default = "default_max_payload_bytes")]
     pub max_payload_bytes: usize,
+    /// Inputs: the most their queue holds, bytes.
+    #[serde(default = "default_max_queued_bytes")]
+    pub max_queued_bytes: usize,
     /// The topic is latched: a starting subscriber takes its last sample (`graspflow_transport::Latch`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub latched: bool,
@@ -60,6 +65,7 @@ impl PortSpec {
             backend,
             queue: QueuePolicy::default(),
             max_payload_bytes: default_max_payload_bytes(),
+            max_queued_bytes: default_max_queued_bytes(),
             latched: false,
         }
     }
@@ -67,6 +73,7 @@ impl PortSpec {
     pub fn topic_config(&self) -> TopicConfig {
         TopicConfig::new(self.topic.clone(), self.backend)
             .with_max_payload_bytes(self.max_payload_bytes)
+            .with_max_queued_bytes(self.max_queued_bytes)
             .latched(self.latched)
     }
 }

@@ -155,7 +155,7 @@ impl Bus {
         let link = match topic.backend {
             Backend::Zenoh => {
                 let session = self.zenoh().map_err(start)?;
-                let inbox = Arc::new(Inbox::new(policy.depth()));
+                let inbox = Arc::new(Inbox::new(policy.depth(), topic.max_queued_bytes));
                 let subscriber =
                     zenoh_link::subscriber(&session, &address, Arc::clone(&inbox), topic.max_payload_bytes)
                         .map_err(port)?;

@@ -182,6 +182,10 @@ pub struct TopicConfig {
     pub backend: Backend,
     #[serde(default = "default_max_payload_bytes")]
     pub max_payload_bytes: usize,
+    /// The most a zenoh subscriber of it holds in its queue, bytes: past it the oldest samples go
+    /// (counted as lost), whatever the queue's depth.
+    #[serde(default = "default_max_queued_bytes")]
+    pub max_queued_bytes: usize,
     /// A starting subscriber asks the topic's latch for its last sample (zenoh; see [`crate::Latch`]).
     #[serde(default)]
     pub latched: bool,
@@ -189,7 +193,18 @@ pub struct TopicConfig {
 
 impl TopicConfig {
     pub fn new(name: impl Into<String>, backend: Backend) -> Self {
-        Self { name: name.into(), backend, max_payload_bytes: default_max_payload_bytes(), latched: false }
+        Self {
+            name: name.into(),
+            backend,
+            max_payload_bytes: default_max_payload_bytes(),
+            max_queued_bytes: default_max_queued_bytes(),
+            latched: false,
+        }
+    }
+
+    pub fn with_max_queued_bytes(mut self, max_queued_bytes: usize) -> Self {
+        self.max_queued_bytes = max_queued_bytes;
+        self
     }
 
     pub fn latched(mut self, latched: bool) -> Self {
@@ -217,6 +232,11 @@ impl TopicConfig {
 /// 16 MiB: room for uncompressed 1080p rgb8 frames, small enough to catch runaway sizes.
 pub fn default_max_payload_bytes() -> usize {
     16 * 1024 * 1024
+}
+
+/// Four of the largest payloads, or 280 camera frames.
+pub fn default_max_queued_bytes() -> usize {
+    64 * 1024 * 1024
 }
 
 /// How a subscriber's queue behaves when messages arrive faster than it takes them.

@@ -1,6 +1,6 @@
 //! The bounded queue between zenoh's delivery threads and a subscriber. Pushing never blocks
-//! (blocking zenoh's thread stalls the whole session); a full queue drops its oldest sample,
-//! which the subscriber then counts as a gap in the sequence numbers.
+//! (blocking zenoh's thread stalls the whole session); a queue full by count or by bytes drops
+//! its oldest samples, which the subscriber then counts as a gap in the sequence numbers.
 
 use std::collections::VecDeque;
 use std::sync::{Condvar, Mutex, PoisonError};
@@ -13,24 +13,52 @@ pub(crate) enum Delivery {
     Oversized { header: Option<Vec<u8>>, len: usize },
 }
 
+impl Delivery {
+    fn bytes(&self) -> usize {
+        match self {
+            Self::Sample { header, payload } => payload.len() + header.as_ref().map_or(0, Vec::len),
+            Self::Oversized { header, .. } => header.as_ref().map_or(0, Vec::len),
+        }
+    }
+}
+
+#[derive(Debug, Default)]
+struct Queue {
+    deliveries: VecDeque<Delivery>,
+    bytes: usize,
+}
+
+impl Queue {
+    fn pop(&mut self) -> Option<Delivery> {
+        let delivery = self.deliveries.pop_front()?;
+        self.bytes -= delivery.bytes();
+        Some(delivery)
+    }
+}
+
 #[derive(Debug)]
 pub(crate) struct Inbox {
-    queue: Mutex<VecDeque<Delivery>>,
+    queue: Mutex<Queue>,
     ready: Condvar,
     depth: usize,
+    max_bytes: usize,
 }
 
 impl Inbox {
-    pub fn new(depth: usize) -> Self {
-        Self { queue: Mutex::new(VecDeque::with_capacity(depth)), ready: Condvar::new(), depth }
+    pub fn new(depth: usize, max_bytes: usize) -> Self {
+        Self { queue: Mutex::default(), ready: Condvar::new(), depth, max_bytes }
     }
 
     pub fn push(&self, delivery: Delivery) {
         let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);
-        if queue.len() >= self.depth {
-            queue.pop_front();
+        let bytes = delivery.bytes();
+        while !queue.deliveries.is_empty()
+            && (queue.deliveries.len() >= self.depth || queue.bytes + bytes > self.max_bytes)
+        {
+            queue.pop();
         }
-        queue.push_back(delivery);
+        queue.bytes += bytes;
+        queue.deliveries.push_back(delivery);
         drop(queue);
         self.ready.notify_one();
     }
@@ -38,10 +66,11 @@ impl Inbox {
     /// Queues `delivery` only if nothing is queued (a latched sample yields to a live one).
     pub fn push_if_empty(&self, delivery: Delivery) -> bool {
         let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);
-        if !queue.is_empty() {
+        if !queue.deliveries.is_empty() {
             return false;
         }
-        queue.push_back(delivery);
+        queue.bytes += delivery.bytes();
+        queue.deliveries.push_back(delivery);
         drop(queue);
         self.ready.notify_one();
         true
@@ -51,11 +80,35 @@ impl Inbox {
     pub fn pop_until(&self, deadline: Instant) -> Option<Delivery> {
         let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);
         loop {
-            if let Some(delivery) = queue.pop_front() {
+            if let Some(delivery) = queue.pop() {
                 return Some(delivery);
             }
             let timeout = deadline.checked_duration_since(Instant::now())?;
             queue = self.ready.wait_timeout(queue, timeout).unwrap_or_else(PoisonError::into_inner).0;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(len: usize) -> Delivery {
+        Delivery::Sample { header: None, payload: vec![0; len] }
+    }
+
+    #[test]
+    fn the_queue_keeps_to_its_bytes_whatever_its_depth() {
+        let inbox = Inbox::new(64, 1000);
+        for _ in 0..10 {
+            inbox.push(sample(300));
+        }
+        let held = std::iter::from_fn(|| inbox.pop_until(Instant::now())).count();
+        assert_eq!(held, 3, "three 300-byte samples fit in 1000 bytes");
+        inbox.push(sample(5000));
+        assert!(
+            inbox.pop_until(Instant::now()).is_some(),
+            "one sample larger than the cap still passes alone"
+        );
     }
 }

@@ -33,8 +33,8 @@ mod zenoh_link;
 
 pub use bus::Bus;
 pub use config::{
-    default_max_payload_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks, QueuePolicy, TopicConfig,
-    ZenohConfig, ZenohMode, ZenohTls, CA_FILE,
+    default_max_payload_bytes, default_max_queued_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks,
+    QueuePolicy, TopicConfig, ZenohConfig, ZenohMode, ZenohTls, CA_FILE,
 };
 pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
