@@ -6,23 +6,12 @@
 
 mod common;
 
-use common::catalog;
+use common::{catalog, shipped_pipelines as shipped};
 use graspflow_launch::load;
 use graspflow_schemas::graspflow_msgs::{GraspRequest, SimScene};
 use graspflow_schemas::Message;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn shipped() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .expect("pipelines/")
-        .map(|entry| entry.expect("entry").path())
-        .filter(|path| path.extension().is_some_and(|e| e == "yaml"))
-        .collect();
-    files.sort();
-    files
-}
 
 #[test]
 fn only_the_simulator_and_the_trials_harness_see_the_scene() {

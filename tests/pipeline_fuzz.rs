@@ -8,7 +8,7 @@ mod common;
 use common::catalog;
 use graspflow_launch::load_text;
 use proptest::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 const SIGNIFICANT: &[char] =
@@ -21,14 +21,8 @@ fn cases() -> u32 {
 fn shipped() -> &'static [(PathBuf, String)] {
     static SHIPPED: OnceLock<Vec<(PathBuf, String)>> = OnceLock::new();
     SHIPPED.get_or_init(|| {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");
-        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-            .expect("pipelines/")
-            .map(|entry| entry.expect("entry").path())
-            .filter(|path| path.extension().is_some_and(|e| e == "yaml"))
-            .collect();
-        files.sort();
-        files.into_iter().map(|path| (path.clone(), std::fs::read_to_string(&path).expect("read"))).collect()
+        let files = common::shipped_pipelines().into_iter();
+        files.map(|path| (path.clone(), std::fs::read_to_string(&path).expect("read"))).collect()
     })
 }
 

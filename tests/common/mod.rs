@@ -65,3 +65,15 @@ pub fn catalog() -> Vec<graspflow_sdk::ProgramInfo> {
         graspflow_testkit::SINK,
     ]
 }
+
+/// The shipped pipeline files (`pipelines/*.yaml`), sorted.
+pub fn shipped_pipelines() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("pipelines/")
+        .map(|entry| entry.expect("entry").path())
+        .filter(|path| path.extension().is_some_and(|e| e == "yaml"))
+        .collect();
+    files.sort();
+    files
+}
