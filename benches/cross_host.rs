@@ -143,15 +143,9 @@ fn main() -> Result<()> {
     println!("|--------------------------|--------:|----------:|----------:|----------:|-----:|");
     for size in SIZES {
         for link in [Link::Tcp, Link::QuicMutualTls] {
-            let (mut latencies_us, lost) = receive(link, &certs, size, count, rate_hz)
+            let (latencies_us, lost) = receive(link, &certs, size, count, rate_hz)
                 .with_context(|| format!("{} {size}", link.name()))?;
-            latencies_us.sort_by(f64::total_cmp);
-            let (p50, p99) = (hop::percentile(&latencies_us, 0.5), hop::percentile(&latencies_us, 0.99));
-            let max = latencies_us[latencies_us.len() - 1];
-            println!(
-                "| {:<24} | {size:>7} | {p50:>9.1} | {p99:>9.1} | {max:>9.1} | {lost:>4} |",
-                link.name()
-            );
+            println!("{}", hop::row(link.name(), 24, size, latencies_us, lost));
         }
     }
     let _ = std::fs::remove_dir_all(&certs);

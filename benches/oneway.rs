@@ -106,15 +106,9 @@ fn main() -> Result<()> {
     println!("|---------------------------|--------:|----------:|----------:|----------:|-----:|");
     for size in SIZES {
         for kind in Kind::ALL {
-            let (mut latencies_us, lost) =
+            let (latencies_us, lost) =
                 receive(kind, size, count, rate_hz).with_context(|| format!("{} {size}", kind.name()))?;
-            latencies_us.sort_by(f64::total_cmp);
-            let (p50, p99) = (hop::percentile(&latencies_us, 0.5), hop::percentile(&latencies_us, 0.99));
-            let max = latencies_us[latencies_us.len() - 1];
-            println!(
-                "| {:<25} | {size:>7} | {p50:>9.1} | {p99:>9.1} | {max:>9.1} | {lost:>4} |",
-                kind.name()
-            );
+            println!("{}", hop::row(kind.name(), 25, size, latencies_us, lost));
         }
     }
     Ok(())

@@ -72,6 +72,15 @@ pub fn collect(
     Ok((latencies_us, lost))
 }
 
+/// One table row: `name` padded to `width`, the payload's size, p50, p99 and max of
+/// `latencies_us` (sorted here) and the messages lost.
+pub fn row(name: &str, width: usize, size: usize, mut latencies_us: Vec<f64>, lost: u64) -> String {
+    latencies_us.sort_by(f64::total_cmp);
+    let (p50, p99) = (percentile(&latencies_us, 0.5), percentile(&latencies_us, 0.99));
+    let max = latencies_us[latencies_us.len() - 1];
+    format!("| {name:<width$} | {size:>7} | {p50:>9.1} | {p99:>9.1} | {max:>9.1} | {lost:>4} |")
+}
+
 /// The `p` quantile of sorted values (nearest rank).
 pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() as f64 - 1.0) * p).round() as usize]

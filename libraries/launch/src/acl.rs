@@ -39,6 +39,13 @@ pub fn session_id(prefix: &str, host: &str, node: &str, start: u32) -> String {
     format!("{:016x}", hash | 1 << 63)
 }
 
+/// The zenoh id of the launcher's own session `id` ([`LAUNCHER_ID`], the latch's) on `host`, when
+/// the graph runs under access control, which names it; `None` otherwise (any id will do).
+pub fn launcher_session_id(graph: &Graph, host: Option<&str>, id: &str) -> Option<String> {
+    let host = host.filter(|_| graph.bus.zenoh.tls.is_some())?;
+    Some(session_id(&graph.bus.prefix, host, id, 0))
+}
+
 /// The `access_control` section of `host`'s router.
 pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
     let mut acl = Acl { graph, rules: Vec::new(), subjects: Vec::new(), policies: Vec::new() };

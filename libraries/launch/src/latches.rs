@@ -38,9 +38,7 @@ pub(crate) fn hold(
         return Ok(None);
     }
     let mut config = crate::rendezvous::launcher_client(bus, rendezvous);
-    if let (Some(host), Some(_)) = (host, &graph.bus.zenoh.tls) {
-        config.zenoh.session_id = Some(crate::acl::session_id(&graph.bus.prefix, host, LATCH_ID, 0));
-    }
+    config.zenoh.session_id = crate::acl::launcher_session_id(graph, host, LATCH_ID);
     let bus = Bus::new("graspflow-latch", config);
     let latches = topics
         .iter()

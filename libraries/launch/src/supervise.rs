@@ -165,10 +165,7 @@ pub fn run_until(
     let mut trace = graph.bus.trace.then(|| TraceCollector::start(&launcher_bus, local)).flatten();
     let mut hosts = options.host.as_deref().and_then(|host| {
         let mut bus = launcher_bus.clone();
-        if graph.bus.zenoh.tls.is_some() {
-            bus.zenoh.session_id =
-                Some(crate::acl::session_id(&graph.bus.prefix, host, crate::acl::LAUNCHER_ID, 0));
-        }
+        bus.zenoh.session_id = crate::acl::launcher_session_id(graph, Some(host), crate::acl::LAUNCHER_ID);
         Hosts::start(&bus, local, host, &graph.name)
     });
     let _latches = crate::latches::hold(graph, options.host.as_deref(), &launcher_bus, local)?;
