@@ -223,13 +223,17 @@ fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
             host.host, host.clock_offset_ms, host.went_away
         );
     }
+    if let Some(denials) = &summary.access_denials {
+        println!("  access control refused {} message(s): {}", denials.total(), denials.describe());
+    }
     println!("  logs and specs: {}", summary.run_dir.display());
 }
 
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
 /// when one node wrote one, else an object of reports by node id, with the hop trace's stages
-/// as `latency_stages_ms` when frames were traced, the other hosts as `hosts`, and the nodes that
-/// were restarted, with how often, as `restarts`.
+/// as `latency_stages_ms` when frames were traced, the other hosts as `hosts`, what the access
+/// control refused as `access_denials`, and the nodes that were restarted, with how often, as
+/// `restarts`.
 fn print_reports(summary: &graspflow_launch::RunSummary, stages: &StageTable, json: bool) {
     for (id, report) in &summary.reports {
         println!("report of node {id}:");
@@ -247,11 +251,14 @@ fn print_reports(summary: &graspflow_launch::RunSummary, stages: &StageTable, js
     }
 }
 
-/// The JSON report line with the other hosts and the restarts, where there were any.
+/// The JSON report line with the other hosts, the refusals and the restarts, where there were any.
 fn with_run_facts(mut line: serde_json::Value, summary: &graspflow_launch::RunSummary) -> serde_json::Value {
     let Some(fields) = line.as_object_mut() else { return line };
     if !summary.hosts.is_empty() {
         fields.insert("hosts".into(), serde_json::json!(summary.hosts));
+    }
+    if let Some(denials) = &summary.access_denials {
+        fields.insert("access_denials".into(), serde_json::json!(denials));
     }
     let restarts: serde_json::Map<String, serde_json::Value> = summary
         .nodes

@@ -152,8 +152,13 @@ fn across_network_namespaces_grasps_refuse_the_intruder_and_survive_a_partition(
     let certs = make_certs(&dir);
     let certs_dir = certs.to_str().expect("a UTF-8 path");
     let listen = format!("quic/0.0.0.0:{PORT}");
-    let robot =
-        launcher(&namespaces.robot, &pipeline, &dir, "robot", &["--certs", certs_dir, "--listen", &listen]);
+    let robot = launcher(
+        &namespaces.robot,
+        &pipeline,
+        &dir,
+        "robot",
+        &["--certs", certs_dir, "--listen", &listen, "--json"],
+    );
     let connect = format!("quic/{ROBOT_TO_WORKSTATION}:{PORT}");
     let count = format!("trials.count={TRIALS}");
     let workstation_args = ["--certs", certs_dir, "--connect", &connect, "--set", &count, "--json"];
@@ -172,19 +177,21 @@ fn across_network_namespaces_grasps_refuse_the_intruder_and_survive_a_partition(
     let robot = common::finish(robot, "the robot's launcher", DEADLINE);
     let robot_log = std::fs::read_to_string(dir.join("robot.stderr")).unwrap_or_default();
     judge(&workstation, &robot, &robot_log, &runs, before_partition);
-    judge_intrusion(&tried, &robot_log, &runs, &prefix);
+    judge_intrusion(&tried, &robot, &robot_log, &runs, &prefix);
     for ns in namespaces.all() {
         assert_eq!(Namespaces::pids(ns), Vec::<String>::new(), "processes left in {ns}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// What the intruder managed: connecting without a certificate, and publishing the arm's
-/// set-points and a grasp request (which the workstation's nodes do publish) with the workstation's
-/// certificate.
+/// What the intruder managed: connecting without a certificate; with the workstation's
+/// certificate, publishing the arm's set-points (which never leave the robot's shared memory), an
+/// e-stop (which only the operator may publish) and a grasp request (which the workstation's nodes
+/// do publish). Each says whether the client connected and published, not what was delivered.
 struct Tried {
     without_certificate: bool,
     joint_commands: bool,
+    estop: bool,
     grasp_request: bool,
 }
 
@@ -198,6 +205,7 @@ fn intrude(ns: &str, prefix: &str, certs: &Path) -> Tried {
     Tried {
         without_certificate: as_identity(None).publish(Some(ns), commands, state, set_point),
         joint_commands: workstation.publish(Some(ns), commands, state, set_point),
+        estop: workstation.publish(Some(ns), "/estop", "std_msgs/msg/Bool", r#"{"data": true}"#),
         grasp_request: workstation.publish(
             Some(ns),
             request,
@@ -238,20 +246,44 @@ fn judge(workstation: &Output, robot: &Output, robot_log: &str, runs: &Path, bef
     }
 }
 
-/// No certificate, no connection; the workstation's certificate delivers grasp requests (the gaze
-/// node logs them) and never a set-point to the arm (the simulator would log one past the joint's
-/// limit); the robot's router logs the refusal.
-fn judge_intrusion(tried: &Tried, robot_log: &str, runs: &Path, prefix: &str) {
+/// No certificate, no connection. With the workstation's certificate: the grasp request is
+/// delivered (the gaze node logs it); the set-point never reaches the arm (the simulator would log
+/// one past the joint's limit); the e-stop is refused by the robot's router, which counts and logs
+/// the refused puts, and the executor never stops.
+fn judge_intrusion(tried: &Tried, robot: &Output, robot_log: &str, runs: &Path, prefix: &str) {
     let pepper = run_log(runs, "pepper.log").expect("pepper.log");
     let gaze = run_log(runs, "gaze.log").expect("gaze.log");
-    let denied = [!tried.without_certificate, tried.joint_commands && !pepper.contains("2.345")];
+    let executor = run_log(runs, "executor.log").expect("executor.log");
+    let stopped = executor.contains("emergency stop engaged");
+    let denied = [
+        !tried.without_certificate,
+        tried.joint_commands && !pepper.contains("2.345"),
+        tried.estop && !stopped,
+    ];
     println!("intruder: {} of {} attempts denied", denied.iter().filter(|d| **d).count(), denied.len());
     assert!(!tried.without_certificate, "a client without a certificate connected from the intruder's host");
-    assert!(tried.joint_commands && tried.grasp_request, "the intruder's certificate did not connect");
+    assert!(
+        tried.joint_commands && tried.estop && tried.grasp_request,
+        "the intruder's certificate did not connect"
+    );
     let granted = format!("trial={INTRUDER_TRIAL}");
     assert!(gaze.contains(&granted), "the granted grasp request did not arrive: {gaze}");
     assert!(!pepper.contains("2.345"), "the intruder's set-point reached the arm: {pepper}");
-    let refusal = format!("is unauthorized to Put (ingress) on {prefix}/joint_commands");
+    assert!(!stopped, "the intruder's e-stop reached the executor: {executor}");
+    let refusal = format!("is unauthorized to Put (ingress) on {prefix}/estop");
     let logged = robot_log.lines().any(|l| l.contains(&refusal) && l.contains("CertCommonName(workstation)"));
     assert!(logged, "the robot's router did not log the refusal ({refusal})");
+    let stdout = String::from_utf8_lossy(&robot.stdout);
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
+        .expect("the robot's last line is its JSON report");
+    let denials = &report["access_denials"];
+    println!("the robot's router counted these refusals: {denials}");
+    assert!(
+        denials["ingress"]["put"].as_u64().is_some_and(|n| n >= 1),
+        "the refused puts were not counted: {report}"
+    );
+    assert!(
+        robot_log.contains("access control refused"),
+        "the robot's launcher did not warn of the refusals"
+    );
 }

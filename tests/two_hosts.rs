@@ -8,13 +8,13 @@ mod common;
 
 use common::hosts::{
     free_udp_port, isolated, launcher, make_certs, run_log, scratch, text, wait_for_log, wait_until,
-    Intrusion, DEADLINE,
+    Intrusion, Launcher,
 };
-use std::process::{Child, Command};
+use std::process::Command;
 use std::time::Duration;
 
-fn signal(child: &Child, name: &str) {
-    let status = Command::new("kill").args([&format!("-{name}"), &child.id().to_string()]).status();
+fn signal(launcher: &Launcher, name: &str) {
+    let status = Command::new("kill").args([&format!("-{name}"), &launcher.id().to_string()]).status();
     assert!(status.is_ok_and(|s| s.success()), "kill -{name}");
 }
 
@@ -29,8 +29,8 @@ fn grasps_cross_two_hosts_and_the_trials_end_both() {
         "workstation",
         &["--connect", &rendezvous, "--set", "trials.count=3", "--set", "trials.placement=grid", "--json"],
     );
-    let workstation = common::finish(workstation, "the workstation's launcher", DEADLINE);
-    let robot = common::finish(robot, "the robot's launcher", DEADLINE);
+    let workstation = workstation.finish("the workstation's launcher");
+    let robot = robot.finish("the robot's launcher");
     let (ws_text, robot_text) = (text(&workstation), text(&robot));
     assert!(workstation.status.success(), "workstation: {ws_text}");
     assert!(robot.status.success(), "robot: {robot_text}");
@@ -59,8 +59,8 @@ fn a_silent_host_is_reported_gone_and_back_and_an_interrupt_ends_both() {
     signal(&workstation, "CONT");
     std::thread::sleep(Duration::from_secs(2));
     signal(&workstation, "INT");
-    let workstation = common::finish(workstation, "the workstation's launcher", DEADLINE);
-    let robot = common::finish(robot, "the robot's launcher", DEADLINE);
+    let workstation = workstation.finish("the workstation's launcher");
+    let robot = robot.finish("the robot's launcher");
     let robot_text = text(&robot);
     assert!(workstation.status.success(), "workstation: {}", text(&workstation));
     assert!(robot.status.success(), "robot: {robot_text}");
@@ -76,7 +76,7 @@ fn a_host_run_refuses_nodes_that_name_no_host() {
     let (dir, prefix) = scratch("2h-unassigned");
     let pipeline = common::isolated_grasp_sim(&dir, &prefix);
     let run = launcher(&pipeline, &dir, "robot", &["--for", "5"]);
-    let output = common::finish(run, "graspflow run --host robot", DEADLINE);
+    let output = run.finish("graspflow run --host robot");
     let text = text(&output);
     assert!(!output.status.success(), "{text}");
     assert!(text.contains("under --host robot every node must name its host, and pepper, camera"), "{text}");
@@ -93,7 +93,7 @@ fn mutual_tls_refuses_zenohs_tls_link_and_plain_endpoints_by_name() {
         [("tls/127.0.0.1:7", "eclipse-zenoh/zenoh#2557"), ("tcp/127.0.0.1:7", "it is not encrypted")]
     {
         let run = launcher(&pipeline, &dir, "robot", &["--certs", certs, "--listen", endpoint]);
-        let output = common::finish(run, "graspflow run --certs", DEADLINE);
+        let output = run.finish("graspflow run --certs");
         let text = text(&output);
         assert!(!output.status.success(), "{text}");
         assert!(
@@ -151,11 +151,17 @@ fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
     estop(&operator, false);
     wait_until("the operator's release", || executor_says("emergency stop released"));
 
-    let workstation = common::finish(workstation, "the workstation's launcher", DEADLINE);
-    let robot = common::finish(robot, "the robot's launcher", DEADLINE);
+    let workstation = workstation.finish("the workstation's launcher");
+    let robot = robot.finish("the robot's launcher");
     let robot_text = text(&robot);
     assert!(workstation.status.success(), "workstation: {}", text(&workstation));
     assert!(robot.status.success(), "robot: {robot_text}");
+    let counted =
+        robot_text.lines().find(|l| l.contains("access control refused") && l.contains("message(s): "));
+    assert!(
+        counted.is_some_and(|l| l.contains("ingress") && l.contains("put")),
+        "no refused put counted: {robot_text}"
+    );
     let stdout = String::from_utf8_lossy(&workstation.stdout);
     let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
         .expect("the last line is the JSON report");

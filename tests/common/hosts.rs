@@ -50,12 +50,46 @@ pub fn run_command(ns: Option<&str>, pipeline: &Path, dir: &Path, host: &str, ar
 }
 
 /// [`run_command`] on this machine, started with its output piped.
-pub fn launcher(pipeline: &Path, dir: &Path, host: &str, args: &[&str]) -> Child {
-    run_command(None, pipeline, dir, host, args)
+pub fn launcher(pipeline: &Path, dir: &Path, host: &str, args: &[&str]) -> Launcher {
+    let child = run_command(None, pipeline, dir, host, args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("graspflow run")
+        .expect("graspflow run");
+    Launcher { child: Some(child) }
+}
+
+/// A launcher that is ended when the test lets go of it without waiting for it (an assertion
+/// failed): interrupted, then killed past [`GRACE`], so that no graph outlives its test.
+pub struct Launcher {
+    child: Option<Child>,
+}
+
+/// How long an abandoned launcher is given to end its nodes after the interrupt.
+const GRACE: Duration = Duration::from_secs(10);
+
+impl Launcher {
+    pub fn id(&self) -> u32 {
+        self.child.as_ref().map_or(0, Child::id)
+    }
+
+    /// Waits for the launcher to end by itself ([`super::finish`]).
+    pub fn finish(mut self, what: &str) -> Output {
+        super::finish(self.child.take().expect("a launcher not yet waited for"), what, DEADLINE)
+    }
+}
+
+impl Drop for Launcher {
+    fn drop(&mut self) {
+        let Some(mut child) = self.child.take() else { return };
+        let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+        let until = Instant::now() + GRACE;
+        while child.try_wait().ok().flatten().is_none() && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let _ = child.kill();
+        let _ = child.wait();
+    }
 }
 
 pub fn text(output: &Output) -> String {

@@ -11,6 +11,7 @@
 pub mod acl;
 pub mod backend;
 pub mod certs;
+mod denials;
 mod diagnostic;
 mod graph;
 pub mod hosts;

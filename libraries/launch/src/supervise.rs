@@ -2,6 +2,7 @@
 //! their policy, and stops everything cleanly: SIGTERM to each node, SIGKILL after a grace
 //! period, then removal of the shared memory of any node that died without cleaning up.
 
+use crate::denials::DenialWatch;
 use crate::graph::{Graph, GraphNode};
 use crate::hosts::{HostSummary, Hosts};
 use crate::process::{spawn, NodeProcess};
@@ -11,6 +12,7 @@ use crate::rendezvous::{node_bus, start_router};
 use crate::trace::TraceCollector;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
 use graspflow_sdk::NodeSpec;
+use graspflow_transport::AccessDenials;
 use nix::sys::signal::Signal;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -103,6 +105,8 @@ pub struct RunSummary {
     pub trace: Vec<TraceEvents>,
     /// The other hosts of the pipeline this launcher heard of (with `--host`).
     pub hosts: Vec<HostSummary>,
+    /// What the router's access control refused, when it enforced one ([`crate::denials`]).
+    pub access_denials: Option<AccessDenials>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -169,6 +173,7 @@ pub fn run_until(
         Hosts::start(&bus, local, host, &graph.name)
     });
     let _latches = crate::latches::hold(graph, options.host.as_deref(), &launcher_bus, local)?;
+    let mut denials = DenialWatch::new(graph.bus.zenoh.tls.is_some());
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -186,6 +191,9 @@ pub fn run_until(
             break StopReason::HostEnded { host, reason };
         }
         refresh(&mut registration, &nodes);
+        if let Some(denials) = denials.as_mut() {
+            denials.poll(&rendezvous.router);
+        }
         if let Some(trace) = trace.as_mut() {
             trace.take_waiting();
         }
@@ -211,6 +219,7 @@ pub fn run_until(
         stale_iceoryx2_nodes_removed: removed,
         trace: trace.map(TraceCollector::into_batches).unwrap_or_default(),
         hosts: hosts.as_ref().map(Hosts::summaries).unwrap_or_default(),
+        access_denials: denials.map(|watch| watch.finish(&rendezvous.router)),
     })
 }
 

@@ -16,6 +16,7 @@
 
 mod bus;
 mod config;
+mod denials;
 mod discovery;
 mod error;
 mod iceoryx_link;
@@ -36,6 +37,7 @@ pub use config::{
     default_max_payload_bytes, default_max_queued_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks,
     QueuePolicy, TopicConfig, ZenohConfig, ZenohMode, ZenohTls, CA_FILE,
 };
+pub use denials::{AccessDenials, DenialsReadError};
 pub use discovery::TopicListing;
 pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
 pub use iceoryx_link::cleanup_dead_nodes;

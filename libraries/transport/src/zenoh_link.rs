@@ -2,6 +2,7 @@
 //! callbacks never block.
 
 use crate::config::{Backend, ZenohConfig, ZenohTls};
+use crate::denials::{AccessDenials, DenialsReadError};
 use crate::error::BackendStartError;
 use crate::inbox::{Delivery, Inbox};
 use std::sync::Arc;
@@ -75,20 +76,22 @@ fn to_json5<T: serde::Serialize + ?Sized>(value: &T) -> String {
 
 pub(crate) fn open(config: &ZenohConfig) -> Result<Session, BackendStartError> {
     let zc = zenoh_config(config)?;
-    zenoh::open(zc).wait().map_err(|err| {
-        start_error(format!(
-            "opening a {} session (listen {:?}, connect {:?}): {err}",
-            config.mode.as_str(),
-            config.listen,
-            config.connect
-        ))
-    })
+    zenoh::open(zc).wait().map_err(|err| open_error(config, err))
+}
+
+fn open_error(config: &ZenohConfig, err: impl std::fmt::Display) -> BackendStartError {
+    start_error(format!(
+        "opening a {} session (listen {:?}, connect {:?}): {err}",
+        config.mode.as_str(),
+        config.listen,
+        config.connect
+    ))
 }
 
 /// A zenoh router session: the rendezvous that a launcher keeps while its nodes run, so that
 /// nodes (and taps from other terminals) find each other without multicast.
 pub struct ZenohRouter {
-    _session: Session,
+    session: Session,
     endpoints: Vec<String>,
 }
 
@@ -100,9 +103,20 @@ impl std::fmt::Debug for ZenohRouter {
 
 impl ZenohRouter {
     /// Listens on `config.listen` and connects to `config.connect`, in router mode.
+    /// Its admin space is on, for [`Self::access_denials`]; under access control nobody else
+    /// is granted it.
     pub fn start(config: &ZenohConfig) -> Result<Self, BackendStartError> {
         let router = ZenohConfig { mode: crate::ZenohMode::Router, ..config.clone() };
-        Ok(Self { _session: open(&router)?, endpoints: config.listen.clone() })
+        let mut zc = zenoh_config(&router)?;
+        zc.insert_json5("adminspace/enabled", "true")
+            .map_err(|err| start_error(format!("enabling the admin space: {err}")))?;
+        let session = zenoh::open(zc).wait().map_err(|err| open_error(&router, err))?;
+        Ok(Self { session, endpoints: config.listen.clone() })
+    }
+
+    /// What its access control has refused so far, as zenoh counted it.
+    pub fn access_denials(&self) -> Result<AccessDenials, DenialsReadError> {
+        crate::denials::read(&self.session)
     }
 
     /// Where nodes connect.
