@@ -76,6 +76,15 @@ pub struct TrainCli {
     /// Decoupled weight decay (AdamW's) per unit of learning rate; 0 trains with Adam.
     #[arg(long, default_value_t = TrainConfig::default().weight_decay)]
     weight_decay: f64,
+    /// Standard deviation of the Gaussian noise on the normalised view features (Cx, Cy,
+    /// HeadPitch, HeadYaw) of each training sequence drawn; 0 adds none.
+    #[arg(long, default_value_t = TrainConfig::default().input_noise)]
+    input_noise: f64,
+    /// The perturbed initial states of each training image: every combination of {-0.2, 0,
+    /// +0.2} rad on the five arm joints (`grid`), or the demonstrated state and 242 drawn uniformly
+    /// within +-0.2 rad (`random`, seeded per image).
+    #[arg(long, value_enum, default_value_t = Augmentation::Grid)]
+    perturbation: Augmentation,
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Share of the images held out for evaluation.
@@ -102,6 +111,9 @@ impl TrainCli {
         if self.batch == 0 || self.iterations == 0 {
             anyhow::bail!("--batch and --iterations must be at least 1");
         }
+        if !(self.input_noise.is_finite() && self.input_noise >= 0.0) {
+            anyhow::bail!("--input-noise {} must be a standard deviation of 0 or more", self.input_noise);
+        }
         if !(self.lr_floor > 0.0 && self.lr_floor <= 1.0) {
             anyhow::bail!("--lr-floor {} must be in (0, 1]", self.lr_floor);
         }
@@ -116,6 +128,7 @@ impl TrainCli {
             validate_every: self.validate_every,
             patience: self.patience,
             weight_decay: self.weight_decay,
+            input_noise: self.input_noise,
             ..Default::default()
         };
         let args = train::TrainArgs {
@@ -127,6 +140,10 @@ impl TrainCli {
             config,
             svm: graspflow_learn::svm::SvmConfig { c: self.svm_c, gamma: self.svm_gamma },
             baselines: !self.no_baselines,
+            perturbation: match self.perturbation {
+                Augmentation::Grid => graspflow_learn::augment::Perturbation::default(),
+                Augmentation::Random => graspflow_learn::augment::Perturbation::random(self.seed),
+            },
         };
         if self.add_comparisons {
             train::add_comparisons_cmd(&args)
@@ -134,6 +151,13 @@ impl TrainCli {
             train::train_cmd(&args)
         }
     }
+}
+
+/// How `train` perturbs the demonstrated initial states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Augmentation {
+    Grid,
+    Random,
 }
 
 /// Evaluate a trained model on its held-out images by forward kinematics.

@@ -29,6 +29,8 @@ pub struct TrainArgs {
     pub svm: SvmConfig,
     /// Also the comparison networks (`original/`, `seq2seq/`, `heldout_positions/`).
     pub baselines: bool,
+    /// The augmentation of the main, sequence-to-sequence and held-out-position networks.
+    pub perturbation: Perturbation,
 }
 
 /// Table positions the `heldout_positions/` networks never see: two per side, drawn (seeded) from
@@ -56,7 +58,7 @@ pub fn train_cmd(args: &TrainArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     write_json(&args.out.join("dataset.json"), &dataset)?;
     train_svm(&dataset, args)?;
-    let augmented = Perturbation::default();
+    let augmented = args.perturbation;
     for arm in [Arm::Left, Arm::Right] {
         train_arm(&dataset.samples, &dataset.train, arm, &augmented, &args.out, &args.config)?;
     }
@@ -148,7 +150,7 @@ fn train_baselines(
     skip_existing: bool,
 ) -> Result<()> {
     let seq2seq = TrainConfig { mode: Mode::SequenceToSequence, ..*config };
-    let (augmented, samples) = (Perturbation::default(), &dataset.samples);
+    let (augmented, samples) = (args.perturbation, &dataset.samples);
     let far_train = dataset.heldout_positions.as_ref().map(|split| split.train.as_slice());
     let jobs = [
         (ORIGINAL_DIR, Some(dataset.train.as_slice()), Perturbation::None, config),

@@ -1,6 +1,8 @@
 //! The paper's augmentation: many initial states near the demonstrated one, each joined to the
 //! demonstrated final state by a cubic. By default every combination of {-0.2, 0, +0.2} rad on the
-//! five arm joints (3^5 = 243); optionally uniform random within the same range, seeded.
+//! five arm joints (3^5 = 243); or, as the paper words it ("randomly changing the initial state
+//! within a small range"), the demonstrated state and uniform random ones within the same range,
+//! seeded per image.
 
 use crate::trajectory::{Point, JOINTS};
 
@@ -12,7 +14,8 @@ pub const ARM_JOINTS: usize = 5;
 pub enum Perturbation {
     /// Every combination of {-step, 0, +step} on each arm joint: 3^5 = 243 states.
     Grid { step_rad: f64 },
-    /// `count` states uniform within +-`range_rad` per joint, from `seed`.
+    /// The demonstrated state, then `count - 1` states uniform within +-`range_rad` per joint,
+    /// from `seed` (mixed with the image's index when a dataset is built).
     Random { range_rad: f64, count: usize, seed: u64 },
     /// The demonstrated initial state only (the un-augmented data).
     None,
@@ -21,6 +24,25 @@ pub enum Perturbation {
 impl Default for Perturbation {
     fn default() -> Self {
         Self::Grid { step_rad: 0.2 }
+    }
+}
+
+impl Perturbation {
+    /// The paper's range and count, drawn at random: 243 states within +-0.2 rad.
+    pub fn random(seed: u64) -> Self {
+        Self::Random { range_rad: 0.2, count: 243, seed }
+    }
+
+    /// The perturbation of image `image`: random draws differ from image to image.
+    pub fn for_image(&self, image: usize) -> Self {
+        match *self {
+            Self::Random { range_rad, count, seed } => Self::Random {
+                range_rad,
+                count,
+                seed: seed ^ (image as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+            },
+            other => other,
+        }
     }
 }
 
@@ -41,15 +63,14 @@ pub fn initial_states(initial: &Point, perturbation: &Perturbation) -> Vec<Point
             .collect(),
         Perturbation::Random { range_rad, count, seed } => {
             let mut rng = SplitMix(seed);
-            (0..count)
-                .map(|_| {
-                    let mut state = *initial;
-                    for angle in state.iter_mut().take(ARM_JOINTS) {
-                        *angle += (rng.uniform() * 2.0 - 1.0) * range_rad;
-                    }
-                    state
-                })
-                .collect()
+            let drawn = (1..count).map(|_| {
+                let mut state = *initial;
+                for angle in state.iter_mut().take(ARM_JOINTS) {
+                    *angle += (rng.uniform() * 2.0 - 1.0) * range_rad;
+                }
+                state
+            });
+            std::iter::once(*initial).take(count).chain(drawn).collect()
         }
         Perturbation::None => vec![*initial],
     }

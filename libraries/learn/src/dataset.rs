@@ -54,7 +54,7 @@ impl Trajectories {
     pub fn build<'a>(samples: impl IntoIterator<Item = &'a Sample>, perturbation: &Perturbation) -> Self {
         let mut out = Self::default();
         for sample in samples {
-            for start in initial_states(&sample.initial, perturbation) {
+            for start in initial_states(&sample.initial, &perturbation.for_image(sample.image)) {
                 let points = cubic(&start, &sample.final_angles);
                 out.inputs.push(sample.input(&start));
                 out.targets.push(std::array::from_fn(|k| points[k + 1]));

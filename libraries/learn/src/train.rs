@@ -39,6 +39,11 @@ pub struct TrainConfig {
     /// written without the field means).
     #[serde(default)]
     pub weight_decay: f64,
+    /// Standard deviation of the Gaussian noise added to each training sequence's view features
+    /// (Cx, Cy, HeadPitch, HeadYaw, normalised to [0, 1]) at every step it is drawn; 0 adds none
+    /// (and is what a card written without the field means).
+    #[serde(default)]
+    pub input_noise: f64,
 }
 
 impl Default for TrainConfig {
@@ -53,6 +58,7 @@ impl Default for TrainConfig {
             validate_every: 250,
             patience: 12,
             weight_decay: 0.0,
+            input_noise: 0.0,
         }
     }
 }
@@ -229,10 +235,13 @@ pub fn train(
     let (mut losses, mut validation_losses) = (Vec::new(), Vec::new());
     let mut best: Option<Best> = None;
     let mut stopped_at = 0;
+    let mut noisy = Noisy::new(config, training.input_steps);
     for iteration in 1..=config.iterations {
         let picks: Vec<usize> = (0..config.batch).map(|_| rng.below(training.len())).collect();
         let learning_rate = config.schedule.at(iteration, config.iterations, config.learning_rate);
-        let loss = trainer.step(&training, &picks, learning_rate, config.weight_decay) as f32;
+        let (batch, picks) =
+            noisy.as_mut().map_or((&training, picks.as_slice()), |n| n.draw(&training, &picks));
+        let loss = trainer.step(batch, picks, learning_rate, config.weight_decay) as f32;
         stopped_at = iteration;
         let last = iteration == config.iterations;
         if let Some(held) = held.as_ref().filter(|_| iteration % config.validate_every.max(1) == 0 || last) {
@@ -272,6 +281,89 @@ pub fn train(
     Ok(Trained { vars, net, input_norm, output_norm, report })
 }
 
+/// The view features: the first four input columns (the rest are the first point's joints).
+const VIEW: usize = 4;
+
+/// A mini-batch copied out of the training pairs with its view features moved by noise, so the
+/// network cannot tell apart views closer than the noise (one position's images all end at the
+/// same demonstrated state).
+struct Noisy {
+    sigma: f32,
+    rng: SplitMix,
+    batch: Pairs,
+    picks: Vec<usize>,
+}
+
+impl Noisy {
+    fn new(config: &TrainConfig, input_steps: usize) -> Option<Self> {
+        (config.input_noise > 0.0).then(|| Self {
+            sigma: config.input_noise as f32,
+            rng: SplitMix(config.seed ^ 0x05ee_d0f0_a15e),
+            batch: Pairs { input_steps, inputs: Vec::new(), targets: Vec::new() },
+            picks: (0..config.batch).collect(),
+        })
+    }
+
+    /// The rows `picks` of `pairs`, noised, and the picks that take them in order.
+    fn draw(&mut self, pairs: &Pairs, picks: &[usize]) -> (&Pairs, &[usize]) {
+        let row = pairs.input_steps * INPUTS;
+        let target_row = GENERATED * JOINTS;
+        self.batch.inputs.clear();
+        self.batch.targets.clear();
+        for &pick in picks {
+            let view: [f32; VIEW] = std::array::from_fn(|_| self.sigma * self.gaussian());
+            let inputs = &pairs.inputs[pick * row..(pick + 1) * row];
+            for step in inputs.chunks_exact(INPUTS) {
+                self.batch
+                    .inputs
+                    .extend(step.iter().enumerate().map(|(i, x)| x + view.get(i).copied().unwrap_or(0.0)));
+            }
+            self.batch.targets.extend_from_slice(&pairs.targets[pick * target_row..(pick + 1) * target_row]);
+        }
+        (&self.batch, &self.picks[..picks.len()])
+    }
+
+    /// A standard normal draw (Box-Muller).
+    fn gaussian(&mut self) -> f32 {
+        let u = self.rng.uniform().max(f64::MIN_POSITIVE);
+        let v = self.rng.uniform();
+        ((-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()) as f32
+    }
+}
+
 fn patience_ran_out(config: &TrainConfig, iteration: usize, best_iteration: usize) -> bool {
     config.patience > 0 && iteration - best_iteration >= config.patience * config.validate_every.max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pairs(n: usize) -> Pairs {
+        let inputs = (0..n * INPUTS).map(|k| k as f32 / (n * INPUTS) as f32).collect();
+        let targets = (0..n * GENERATED * JOINTS).map(|k| k as f32).collect();
+        Pairs { input_steps: 1, inputs, targets }
+    }
+
+    #[test]
+    fn input_noise_moves_only_the_view_features_of_the_picked_rows() {
+        let data = pairs(8);
+        let config = TrainConfig { input_noise: 0.05, batch: 3, ..TrainConfig::default() };
+        let mut noisy = Noisy::new(&config, 1).expect("noise is on");
+        let (batch, picks) = noisy.draw(&data, &[5, 0, 5]);
+        assert_eq!(picks, &[0, 1, 2]);
+        for (row, &pick) in [5, 0, 5].iter().enumerate() {
+            let (got, was) =
+                (&batch.inputs[row * INPUTS..][..INPUTS], &data.inputs[pick * INPUTS..][..INPUTS]);
+            assert!((0..VIEW).all(|i| got[i] != was[i]), "view features not moved: {got:?}");
+            assert_eq!(got[VIEW..], was[VIEW..], "the first point's joints moved");
+            let target_row = GENERATED * JOINTS;
+            assert_eq!(
+                batch.targets[row * target_row..][..target_row],
+                data.targets[pick * target_row..][..target_row]
+            );
+        }
+        assert_ne!(batch.inputs[..VIEW], batch.inputs[2 * INPUTS..][..VIEW], "one draw per pick");
+        assert!(Noisy::new(&TrainConfig::default(), 1).is_none(), "no noise by default");
+    }
 }

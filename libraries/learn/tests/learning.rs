@@ -62,6 +62,14 @@ fn every_sample_gives_243_trajectories_and_574_give_139482() {
     let random = Perturbation::Random { range_rad: 0.2, count: 50, seed: 3 };
     assert_eq!(initial_states(&initial, &random), initial_states(&initial, &random), "seeded");
     assert_eq!(initial_states(&initial, &random).len(), 50);
+    assert_eq!(initial_states(&initial, &random)[0], initial, "the demonstrated state comes first");
+    let (one, other) = (random.for_image(1), random.for_image(2));
+    assert_ne!(
+        initial_states(&initial, &one)[1],
+        initial_states(&initial, &other)[1],
+        "each image draws its own"
+    );
+    assert_eq!(Trajectories::build(&samples, &Perturbation::random(0)).len(), 139_482);
 }
 
 #[test]
