@@ -42,12 +42,12 @@ pub fn compare(expected: &[Replayed], actual: &[Replayed], tolerance: f64) -> Ve
     let mut differences = Vec::new();
     for topic in topics {
         let want = expected.get(topic).map_or(&[][..], Vec::as_slice);
-        let got = actual.get(topic).map_or(&[][..], Vec::as_slice);
+        let got = heard_from_first(want, actual.get(topic).map_or(&[][..], Vec::as_slice));
         let mut note = |index, what| differences.push(Difference { topic: topic.to_string(), index, what });
         if want.len() != got.len() {
             note(None, format!("{} messages expected, {} replayed", want.len(), got.len()));
         }
-        for (index, pair) in pairs(want, got).into_iter().enumerate() {
+        for (index, pair) in pairs(want, &got).into_iter().enumerate() {
             let what = match pair {
                 (Some(w), Some(g)) => differ(w, g, tolerance),
                 (Some(w), None) => Some(format!("stamped {} ns: not replayed", stamp(w).unwrap_or(0))),
@@ -62,6 +62,17 @@ pub fn compare(expected: &[Replayed], actual: &[Replayed], tolerance: f64) -> Ve
         }
     }
     differences
+}
+
+/// The replayed messages from the first recorded stamp on: a recorder hears a zenoh topic only
+/// once its subscription reached the publisher, so the outputs of a recording's first frames may be
+/// missing while its inputs are there, and replaying those inputs is not a difference.
+fn heard_from_first<'m>(want: &[&'m Replayed], got: &[&'m Replayed]) -> Vec<&'m Replayed> {
+    let first = want.iter().map(|m| stamp(m)).collect::<Option<Vec<u64>>>().and_then(|s| s.into_iter().min());
+    match first {
+        Some(first) => got.iter().filter(|m| stamp(m).is_none_or(|s| s >= first)).copied().collect(),
+        None => got.to_vec(),
+    }
 }
 
 fn stamp(message: &Replayed) -> Option<u64> {
