@@ -6,8 +6,10 @@ use crate::trajectory::{cubic, Point, POINTS};
 use graspflow_robot::Arm;
 use serde::{Deserialize, Serialize};
 
-/// Values of the first trajectory point fed to the GRU: Cx, Cy, Hp, Hy, then J0 (six joints).
-pub const INPUTS: usize = 4 + crate::trajectory::JOINTS;
+/// The view features that open each input: Cx, Cy, Hp, Hy.
+pub const VIEW_FEATURES: usize = 4;
+/// Values of the first trajectory point fed to the GRU: the view features, then J0 (six joints).
+pub const INPUTS: usize = VIEW_FEATURES + crate::trajectory::JOINTS;
 /// Points the GRU generates: all but the first.
 pub const GENERATED: usize = POINTS - 1;
 

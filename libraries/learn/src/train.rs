@@ -7,7 +7,7 @@
 
 use crate::augment::SplitMix;
 use crate::bptt::Pairs;
-use crate::dataset::{Trajectories, GENERATED, INPUTS};
+use crate::dataset::{Trajectories, GENERATED, INPUTS, VIEW_FEATURES as VIEW};
 use crate::model::{seed_variables, GruNet, Mode};
 use crate::normalise::MinMax;
 use crate::params::Params;
@@ -280,9 +280,6 @@ pub fn train(
     };
     Ok(Trained { vars, net, input_norm, output_norm, report })
 }
-
-/// The view features: the first four input columns (the rest are the first point's joints).
-const VIEW: usize = 4;
 
 /// A mini-batch copied out of the training pairs with its view features moved by noise, so the
 /// network cannot tell apart views closer than the noise (one position's images all end at the
