@@ -80,10 +80,11 @@ pub struct TrainCli {
     /// HeadPitch, HeadYaw) of each training sequence drawn; 0 adds none.
     #[arg(long, default_value_t = TrainConfig::default().input_noise)]
     input_noise: f64,
-    /// The perturbed initial states of each training image: every combination of {-0.2, 0,
-    /// +0.2} rad on the five arm joints (`grid`), or the demonstrated state and 242 drawn uniformly
-    /// within +-0.2 rad (`random`, seeded per image).
-    #[arg(long, value_enum, default_value_t = Augmentation::Grid)]
+    /// The perturbed initial states of each training image: the demonstrated state and 242 drawn
+    /// uniformly within +-0.2 rad (`random`, seeded per image: the paper's "randomly changing the
+    /// initial state within a small range"), or every combination of {-0.2, 0, +0.2} rad on the
+    /// five arm joints (`grid`).
+    #[arg(long, value_enum, default_value_t = Augmentation::Random)]
     perturbation: Augmentation,
     #[arg(long, default_value_t = 0)]
     seed: u64,

@@ -49,7 +49,7 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         Self {
-            iterations: 12_000,
+            iterations: 18_000,
             batch: 256,
             learning_rate: 0.001,
             seed: 0,
