@@ -1,8 +1,8 @@
 //! The paper's augmentation: many initial states near the demonstrated one, each joined to the
-//! demonstrated final state by a cubic. By default every combination of {-0.2, 0, +0.2} rad on the
-//! five arm joints (3^5 = 243); or, as the paper words it ("randomly changing the initial state
-//! within a small range"), the demonstrated state and uniform random ones within the same range,
-//! seeded per image.
+//! demonstrated final state by a cubic. As the paper words it ("randomly changing the initial state
+//! within a small range"), the demonstrated state and uniform random ones within +-0.2 rad, seeded
+//! per image (what `graspflow train` uses by default); or every combination of {-0.2, 0, +0.2} rad
+//! on the five arm joints (3^5 = 243, this type's `Default`).
 
 use crate::trajectory::{Point, JOINTS};
 
