@@ -142,7 +142,7 @@ impl TrainCli {
             svm: graspflow_learn::svm::SvmConfig { c: self.svm_c, gamma: self.svm_gamma },
             baselines: !self.no_baselines,
             perturbation: match self.perturbation {
-                Augmentation::Grid => graspflow_learn::augment::Perturbation::default(),
+                Augmentation::Grid => graspflow_learn::augment::Perturbation::grid(),
                 Augmentation::Random => graspflow_learn::augment::Perturbation::random(self.seed),
             },
         };

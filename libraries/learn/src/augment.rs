@@ -23,11 +23,16 @@ pub enum Perturbation {
 
 impl Default for Perturbation {
     fn default() -> Self {
-        Self::Grid { step_rad: 0.2 }
+        Self::grid()
     }
 }
 
 impl Perturbation {
+    /// The grid of the paper's range: every combination of {-0.2, 0, +0.2} rad.
+    pub fn grid() -> Self {
+        Self::Grid { step_rad: 0.2 }
+    }
+
     /// The paper's range and count, drawn at random: 243 states within +-0.2 rad.
     pub fn random(seed: u64) -> Self {
         Self::Random { range_rad: 0.2, count: 243, seed }
