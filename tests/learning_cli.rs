@@ -117,3 +117,47 @@ fn collect_writes_demonstrations_that_train_reads_as_the_simulator_gives_them() 
     let stderr = String::from_utf8_lossy(&not_demos.stderr);
     assert!(stderr.contains("grasp_sim_demo.mcap") && stderr.contains("/demonstration"), "{stderr}");
 }
+
+/// Two networks side by side on one thread each, or one after the other on two threads: the same
+/// bits, because a mini-batch is cut into the same shards either way.
+#[test]
+fn train_gives_the_same_weights_whatever_the_jobs() {
+    let dir = std::env::temp_dir().join(format!("graspflow-test-{}-jobs", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let train = |jobs: &str| {
+        let out = dir.join(format!("jobs-{jobs}"));
+        let output = Command::new(GRASPFLOW)
+            .args(["train", "--images", "48", "--iterations", "30", "--batch", "32", "--no-baselines"])
+            .args(["--jobs", jobs, "--out"])
+            .arg(&out)
+            .output()
+            .expect("graspflow train");
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+        let weights = ["gru_left.safetensors", "gru_right.safetensors"]
+            .map(|file| std::fs::read(out.join(file)).expect("weights"));
+        (weights, stderr)
+    };
+    let (side_by_side, stderr) = train("2");
+    assert!(stderr.contains("2 at a time"), "{stderr}");
+    let (one_after_the_other, stderr) = train("1");
+    assert!(stderr.contains("1 at a time"), "{stderr}");
+    assert!(side_by_side == one_after_the_other, "--jobs changed the trained weights");
+
+    for (flags, named) in
+        [(["--shards", "0"], "--shards"), (["--shards", "64"], "--shards 64"), (["--jobs", "0"], "--jobs")]
+    {
+        let refused = Command::new(GRASPFLOW)
+            .args(["train", "--images", "48", "--batch", "32"])
+            .args(flags)
+            .arg("--out")
+            .arg(dir.join("never"))
+            .output()
+            .expect("graspflow train");
+        assert!(!refused.status.success(), "{flags:?} was accepted");
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert!(stderr.contains(named), "{flags:?}: {stderr}");
+    }
+    assert!(!dir.join("never").exists(), "a refused run wrote a model");
+    let _ = std::fs::remove_dir_all(&dir);
+}

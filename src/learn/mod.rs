@@ -12,6 +12,7 @@
 mod collect;
 mod demos;
 mod eval;
+mod networks;
 pub mod plots;
 mod report;
 mod train;
@@ -80,6 +81,14 @@ pub struct TrainCli {
     /// HeadPitch, HeadYaw) of each training sequence drawn; 0 adds none.
     #[arg(long, default_value_t = TrainConfig::default().input_noise)]
     input_noise: f64,
+    /// The equal parts each mini-batch is cut into, their gradients summed in order: the result
+    /// depends on it, and not on the threads or `--jobs`.
+    #[arg(long, default_value_t = TrainConfig::default().shards)]
+    shards: usize,
+    /// Networks trained at once, each on its share of the threads [default: this machine's
+    /// threads, at most the networks to train].
+    #[arg(long, short = 'j')]
+    jobs: Option<usize>,
     /// The perturbed initial states of each training image: the demonstrated state and 242 drawn
     /// uniformly within +-0.2 rad (`random`, seeded per image: the paper's "randomly changing the
     /// initial state within a small range"), or every combination of {-0.2, 0, +0.2} rad on the
@@ -109,8 +118,11 @@ pub struct TrainCli {
 
 impl TrainCli {
     pub fn run(self) -> Result<()> {
-        if self.batch == 0 || self.iterations == 0 {
-            anyhow::bail!("--batch and --iterations must be at least 1");
+        if self.batch == 0 || self.iterations == 0 || self.shards == 0 || self.jobs == Some(0) {
+            anyhow::bail!("--batch, --iterations, --shards and --jobs must be at least 1");
+        }
+        if self.shards > self.batch {
+            anyhow::bail!("--shards {} cannot cut a batch of {} sequences", self.shards, self.batch);
         }
         if !(self.input_noise.is_finite() && self.input_noise >= 0.0) {
             anyhow::bail!("--input-noise {} must be a standard deviation of 0 or more", self.input_noise);
@@ -130,6 +142,7 @@ impl TrainCli {
             patience: self.patience,
             weight_decay: self.weight_decay,
             input_noise: self.input_noise,
+            shards: self.shards,
             ..Default::default()
         };
         let args = train::TrainArgs {
@@ -145,6 +158,7 @@ impl TrainCli {
                 Augmentation::Grid => graspflow_learn::augment::Perturbation::grid(),
                 Augmentation::Random => graspflow_learn::augment::Perturbation::random(self.seed),
             },
+            lanes: self.jobs.unwrap_or_else(graspflow_learn::train::machine_threads),
         };
         if self.add_comparisons {
             train::add_comparisons_cmd(&args)

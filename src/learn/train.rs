@@ -3,19 +3,17 @@
 
 use super::collect::collect_from_sim;
 use super::demos::read_demos;
-use super::{
-    progress_bar, read_json, write_json, DatasetFile, PositionSplit, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR,
-};
-use anyhow::{bail, Context as _, Result};
+use super::networks::{train_all, Job};
+use super::{read_json, write_json, DatasetFile, PositionSplit, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR};
+use anyhow::{Context as _, Result};
 use graspflow_learn::augment::{Perturbation, SplitMix};
-use graspflow_learn::dataset::{split_by_image, split_by_position, split_count, Sample, Split, Trajectories};
+use graspflow_learn::dataset::{split_by_image, split_by_position, Sample, Split};
 use graspflow_learn::model::Mode;
-use graspflow_learn::store::{self, Architecture, ModelCard};
+use graspflow_learn::store;
 use graspflow_learn::svm::{ArmSelector, SvmConfig};
-use graspflow_learn::train::{train, TrainConfig};
+use graspflow_learn::train::TrainConfig;
 use graspflow_robot::Arm;
 use graspflow_sim::scene::marked_positions;
-use std::path::Path;
 
 #[derive(Debug)]
 pub struct TrainArgs {
@@ -31,6 +29,8 @@ pub struct TrainArgs {
     pub baselines: bool,
     /// The augmentation of the main, sequence-to-sequence and held-out-position networks.
     pub perturbation: Perturbation,
+    /// Networks trained at once.
+    pub lanes: usize,
 }
 
 /// Table positions the `heldout_positions/` networks never see: two per side, drawn (seeded) from
@@ -58,13 +58,20 @@ pub fn train_cmd(args: &TrainArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     write_json(&args.out.join("dataset.json"), &dataset)?;
     train_svm(&dataset, args)?;
-    let augmented = args.perturbation;
-    for arm in [Arm::Left, Arm::Right] {
-        train_arm(&dataset.samples, &dataset.train, arm, &augmented, &args.out, &args.config)?;
-    }
+    let mut jobs: Vec<Job> = [Arm::Left, Arm::Right]
+        .map(|arm| Job {
+            arm,
+            train_set: &dataset.train,
+            perturbation: args.perturbation,
+            out: args.out.clone(),
+            config: args.config,
+            name: format!("{arm:?}"),
+        })
+        .into();
     if args.baselines {
-        train_baselines(&dataset, args, &args.config, false)?;
+        jobs.extend(baselines(&dataset, args, false));
     }
+    train_all(&dataset.samples, &jobs, args.lanes)?;
     eprintln!("model written to {}", args.out.display());
     Ok(())
 }
@@ -78,7 +85,7 @@ pub fn add_comparisons_cmd(args: &TrainArgs) -> Result<()> {
         dataset.heldout_positions = Some(position_split(&dataset.samples, dataset.seed));
         write_json(&path, &dataset)?;
     }
-    train_baselines(&dataset, args, &args.config, true)?;
+    train_all(&dataset.samples, &baselines(&dataset, args, true), args.lanes)?;
     eprintln!("comparison networks written to {}", args.out.display());
     Ok(())
 }
@@ -142,32 +149,29 @@ fn heldout_positions(seed: u64) -> Vec<usize> {
 }
 
 /// The comparison networks of `eval`; with `skip_existing`, those whose card is already there are
-/// left as they are.
-fn train_baselines(
-    dataset: &DatasetFile,
-    args: &TrainArgs,
-    config: &TrainConfig,
-    skip_existing: bool,
-) -> Result<()> {
-    let seq2seq = TrainConfig { mode: Mode::SequenceToSequence, ..*config };
-    let (augmented, samples) = (args.perturbation, &dataset.samples);
+/// left out.
+fn baselines<'a>(dataset: &'a DatasetFile, args: &TrainArgs, skip_existing: bool) -> Vec<Job<'a>> {
+    let config = args.config;
+    let seq2seq = TrainConfig { mode: Mode::SequenceToSequence, ..config };
     let far_train = dataset.heldout_positions.as_ref().map(|split| split.train.as_slice());
-    let jobs = [
+    let kinds = [
         (ORIGINAL_DIR, Some(dataset.train.as_slice()), Perturbation::None, config),
-        (SEQ2SEQ_DIR, Some(dataset.train.as_slice()), augmented, &seq2seq),
-        (HELDOUT_DIR, far_train, augmented, config),
+        (SEQ2SEQ_DIR, Some(dataset.train.as_slice()), args.perturbation, seq2seq),
+        (HELDOUT_DIR, far_train, args.perturbation, config),
     ];
+    let mut jobs = Vec::new();
     for arm in [Arm::Left, Arm::Right] {
-        for (folder, train_set, perturbation, config) in &jobs {
+        for (folder, train_set, perturbation, config) in kinds {
             let out = args.out.join(folder);
             let (Some(train_set), false) = (train_set, skip_existing && store::card_path(&out, arm).exists())
             else {
                 continue;
             };
-            train_arm(samples, train_set, arm, perturbation, &out, config)?;
+            let name = format!("{folder} {arm:?}");
+            jobs.push(Job { arm, train_set, perturbation, out, config, name });
         }
     }
-    Ok(())
+    jobs
 }
 
 fn train_svm(dataset: &DatasetFile, args: &TrainArgs) -> Result<()> {
@@ -175,71 +179,4 @@ fn train_svm(dataset: &DatasetFile, args: &TrainArgs) -> Result<()> {
     let arms: Vec<Arm> = dataset.train.iter().map(|i| dataset.samples[*i].arm).collect();
     let selector = ArmSelector::train(&features, &arms, args.svm)?;
     write_json(&args.out.join("svm.json"), &selector)
-}
-
-/// Share of an arm's training images set aside to validate on (early stopping, model selection).
-pub const VALIDATION_FRACTION: f64 = 0.1;
-
-fn train_arm(
-    samples: &[Sample],
-    train_set: &[usize],
-    arm: Arm,
-    perturbation: &Perturbation,
-    out: &Path,
-    config: &TrainConfig,
-) -> Result<()> {
-    let (fit, validation) = validation_split(samples, train_set, arm, config.seed);
-    let data = Trajectories::build(fit.iter().map(|i| &samples[*i]), perturbation);
-    if data.is_empty() {
-        bail!("no training demonstrations for the {arm:?} arm");
-    }
-    let validation = Trajectories::build(validation.iter().map(|i| &samples[*i]), perturbation);
-    let what = format!("{arm:?} arm into {} ({:?}, {perturbation:?})", out.display(), config.mode);
-    eprintln!("training the {what} on {} trajectories, validating on {}", data.len(), validation.len());
-    let bar = progress_bar(config.iterations as u64, &format!("  {arm:?}"));
-    let trained = train(&data, Some(&validation), config, |p| {
-        bar.set_position(p.iteration as u64);
-        let validated =
-            p.validation.map_or(String::new(), |(last, best)| format!(" val {last:.3e} best {best:.3e}"));
-        bar.set_message(format!("loss {:.3e}{validated} lr {:.1e}", p.loss, p.learning_rate));
-        if p.iteration % 1000 == 0 {
-            bar.suspend(|| {
-                eprintln!(
-                    "  {arm:?} iteration {}/{}: loss {:.3e}{validated}",
-                    p.iteration, config.iterations, p.loss
-                )
-            });
-        }
-    })?;
-    bar.finish_and_clear();
-    let report = &trained.report;
-    eprintln!(
-        "  {arm:?} done in {:.1} s, {:.0} sequences/s; kept iteration {} of {}",
-        report.wall_secs, report.sequences_per_sec, report.best_iteration, report.stopped_at
-    );
-    let card = ModelCard {
-        format: store::CARD_FORMAT,
-        arm,
-        architecture: Architecture::with_mode(config.mode),
-        joint_names: arm.joint_names().map(String::from).to_vec(),
-        input_norm: trained.input_norm.clone(),
-        output_norm: trained.output_norm.clone(),
-        perturbation: *perturbation,
-        training: trained.report.clone(),
-    };
-    store::save(out, &trained, &card)?;
-    Ok(())
-}
-
-/// The arm's training images, split by image (seeded) into those it learns from and those it is
-/// validated on.
-fn validation_split(
-    samples: &[Sample],
-    train_set: &[usize],
-    arm: Arm,
-    seed: u64,
-) -> (Vec<usize>, Vec<usize>) {
-    let chosen: Vec<usize> = train_set.iter().copied().filter(|i| samples[*i].arm == arm).collect();
-    let Split { train, test } = split_count(chosen.len(), VALIDATION_FRACTION, seed ^ 0x7a11d);
-    (train.iter().map(|k| chosen[*k]).collect(), test.iter().map(|k| chosen[*k]).collect())
 }

@@ -1,7 +1,7 @@
 //! Training speed of the trajectory network: the hand-written loop that `graspflow train` runs
-//! (`Trainer`, on 2 threads and on 1), candle's `GruNet` (the reference) and the same architecture
-//! built from candle-nn's stock `gru` layers (the baseline), all Adam steps on random mini-batches
-//! of the same shape in the same run. See benches/README.md (repository root) for the method.
+//! (`Trainer`, on 2 threads, on 1, and two networks side by side on 1 thread each), candle's
+//! `GruNet` (the reference) and the same architecture built from candle-nn's stock `gru` layers
+//! (the baseline), all Adam steps on random mini-batches of the same shape in the same run. See benches/README.md (repository root) for the method.
 //!
 //! `cargo bench -p graspflow-learn --bench train_throughput [-- --steps N --batch B]`
 
@@ -95,13 +95,27 @@ fn time_trainer(trainer: &mut Trainer, pairs: &Pairs, steps: usize, batch: usize
         .collect()
 }
 
-fn report(label: &str, times: &[f64], batch: usize) {
+/// Times `steps` steps of two trainers at once, one thread each (what `graspflow train` does with
+/// a network per core); each step's time is that of one network, so two sequences per batch slot
+/// are done in it.
+fn time_side_by_side(pair: &mut [Trainer; 2], pairs: &Pairs, steps: usize, batch: usize) -> Vec<f64> {
+    let [first, second] = pair;
+    std::thread::scope(|scope| {
+        let other = scope.spawn(|| time_trainer(second, pairs, steps, batch));
+        let mut times = time_trainer(first, pairs, steps, batch);
+        times.extend(other.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)));
+        times
+    })
+}
+
+/// A row: `networks` trained at once, each of its steps taking `times`.
+fn report(label: &str, times: &[f64], batch: usize, networks: usize) {
     let mean = times.iter().sum::<f64>() / times.len() as f64;
     println!(
         "{label:<34} step p50 {:>6.1} ms  p99 {:>6.1} ms  {:>6.0} sequences/s  2000 steps: {:>5.0} s",
         percentile(times, 0.5) * 1e3,
         percentile(times, 0.99) * 1e3,
-        batch as f64 / mean,
+        (networks * batch) as f64 / mean,
         2000.0 * mean
     );
 }
@@ -116,25 +130,30 @@ fn main() -> candle_core::Result<()> {
     let stock = Stock::new(&stock_vars)?;
     let pairs = random_pairs(8192);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut looped = Trainer::new(Params::from_vars(&ours)?, batch, 1, threads);
-    let mut single = Trainer::new(Params::from_vars(&ours)?, batch, 1, 1);
+    let mut looped = Trainer::new(Params::from_vars(&ours)?, batch, 1, threads, threads);
+    let mut single = Trainer::new(Params::from_vars(&ours)?, batch, 1, 1, 1);
+    let one_thread = || Params::from_vars(&ours).map(|params| Trainer::new(params, batch, 1, 2, 1));
+    let mut side_by_side = [one_thread()?, one_thread()?];
     // Warm-up, then the four alternately so that the machine's state affects them alike.
     time_trainer(&mut looped, &pairs, 3, batch);
     time_trainer(&mut single, &pairs, 3, batch);
+    time_side_by_side(&mut side_by_side, &pairs, 3, batch);
     time_steps(&ours, |x| net.forward(x), 3, batch)?;
     time_steps(&stock_vars, |x| stock.forward(x), 3, batch)?;
-    let mut rows = [(); 4].map(|_| Vec::new());
+    let mut rows = [(); 5].map(|_| Vec::new());
     for _ in 0..steps.div_ceil(10) {
         rows[0].extend(time_trainer(&mut looped, &pairs, 10 * HAND_WRITTEN_SHARE, batch));
         rows[1].extend(time_trainer(&mut single, &pairs, 10 * HAND_WRITTEN_SHARE, batch));
         rows[2].extend(time_steps(&ours, |x| net.forward(x), 10, batch)?);
         rows[3].extend(time_steps(&stock_vars, |x| stock.forward(x), 10, batch)?);
+        rows[4].extend(time_side_by_side(&mut side_by_side, &pairs, 10 * HAND_WRITTEN_SHARE, batch));
     }
     rows.iter_mut().for_each(|row| row.sort_by(f64::total_cmp));
-    report(&format!("hand-written loop, {threads} threads"), &rows[0], batch);
-    report("hand-written loop, 1 thread", &rows[1], batch);
-    report("candle GruNet (reference)", &rows[2], batch);
-    report("baseline: candle-nn stock gru x 2", &rows[3], batch);
+    report(&format!("hand-written loop, {threads} threads"), &rows[0], batch, 1);
+    report("hand-written loop, 1 thread", &rows[1], batch, 1);
+    report("2 networks side by side, 1 thread each", &rows[4], batch, 2);
+    report("candle GruNet (reference)", &rows[2], batch, 1);
+    report("baseline: candle-nn stock gru x 2", &rows[3], batch, 1);
     Ok(())
 }
 

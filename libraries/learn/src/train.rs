@@ -44,6 +44,15 @@ pub struct TrainConfig {
     /// (and is what a card written without the field means).
     #[serde(default)]
     pub input_noise: f64,
+    /// The equal parts a mini-batch is cut into, whose gradients are summed in order. The result
+    /// depends on it (float sums), not on how many threads run the parts; a card written without
+    /// the field was trained with one part per thread, on this project's 2-core machine 2.
+    #[serde(default = "default_shards")]
+    pub shards: usize,
+}
+
+fn default_shards() -> usize {
+    2
 }
 
 impl Default for TrainConfig {
@@ -59,6 +68,7 @@ impl Default for TrainConfig {
             patience: 12,
             weight_decay: 0.0,
             input_noise: 0.0,
+            shards: default_shards(),
         }
     }
 }
@@ -108,6 +118,7 @@ pub struct TrainingReport {
     pub best_iteration: usize,
     /// The last step run: `config.iterations`, or sooner when early stopping ended the run.
     pub stopped_at: usize,
+    /// The threads that ran the shards (which does not change the result).
     pub threads: usize,
     pub wall_secs: f64,
     pub sequences_per_sec: f64,
@@ -202,9 +213,9 @@ pub fn tensors(
     Ok((inputs, Tensor::from_vec(pairs.targets, (n, GENERATED, JOINTS), &Device::Cpu)?))
 }
 
-/// The threads training uses: this machine's, at most 8 (a batch of 256 gains nothing past that).
-fn threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get()).min(8)
+/// This machine's threads.
+pub fn machine_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// The best validation so far, with its variables.
@@ -214,12 +225,13 @@ struct Best {
     params: Params,
 }
 
-/// Trains a fresh network on `data`, validated on `validation` when given; `progress` hears of
-/// every `LOSS_EVERY`-th step.
+/// Trains a fresh network on `data`, validated on `validation` when given, its shards run on up
+/// to `threads` threads; `progress` hears of every `LOSS_EVERY`-th step.
 pub fn train(
     data: &Trajectories,
     validation: Option<&Trajectories>,
     config: &TrainConfig,
+    threads: usize,
     mut progress: impl FnMut(Progress),
 ) -> candle_core::Result<Trained> {
     let start = Instant::now();
@@ -229,8 +241,9 @@ pub fn train(
     let mut vars = VarMap::new();
     let net = GruNet::new(&vars, &Device::Cpu)?;
     seed_variables(&vars, config.seed)?;
-    let threads = threads();
-    let mut trainer = Trainer::new(Params::from_vars(&vars)?, config.batch, training.input_steps, threads);
+    let threads = threads.clamp(1, config.shards.max(1));
+    let (batch, steps) = (config.batch, training.input_steps);
+    let mut trainer = Trainer::new(Params::from_vars(&vars)?, batch, steps, config.shards, threads);
     let mut rng = SplitMix(config.seed ^ 0x0ba7_c4e5);
     let (mut losses, mut validation_losses) = (Vec::new(), Vec::new());
     let mut best: Option<Best> = None;

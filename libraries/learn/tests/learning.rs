@@ -109,7 +109,7 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
     let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
     let config =
         TrainConfig { iterations: 150, batch: 64, learning_rate: 0.001, seed: 5, ..Default::default() };
-    let trained = train(&data, None, &config, |_| {}).expect("train");
+    let trained = train(&data, None, &config, 2, |_| {}).expect("train");
     let losses = &trained.report.losses;
     let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
     assert!(last < first * 0.5, "loss {first} -> {last}");
@@ -183,7 +183,7 @@ fn sequence_to_sequence_trains_and_its_fused_pass_matches_candle_under_teacher_f
     let data = Trajectories::build(&samples, &Perturbation::Grid { step_rad: 0.1 });
     let mode = Mode::SequenceToSequence;
     let config = TrainConfig { iterations: 150, batch: 64, seed: 5, mode, ..Default::default() };
-    let trained = train(&data, None, &config, |_| {}).expect("train");
+    let trained = train(&data, None, &config, 2, |_| {}).expect("train");
     let losses = &trained.report.losses;
     let (first, last) = (losses[0].1, losses[losses.len() - 1].1);
     assert!(last < first * 0.5, "loss {first} -> {last}");
@@ -263,14 +263,14 @@ fn validation_keeps_the_best_variables_and_patience_ends_a_run_that_stopped_impr
     let held = Trajectories::build(&samples[10..], &Perturbation::Grid { step_rad: 0.1 });
     let config =
         TrainConfig { iterations: 300, batch: 32, validate_every: 20, patience: 3, ..Default::default() };
-    let report = train(&data, Some(&held), &config, |_| {}).expect("train").report;
+    let report = train(&data, Some(&held), &config, 2, |_| {}).expect("train").report;
     let best = report.validation_losses.iter().min_by(|a, b| a.1.total_cmp(&b.1)).expect("validations");
     assert_eq!(report.best_iteration, best.0, "the kept variables are the best validation's");
     assert_eq!(report.validation_trajectories, held.len());
 
     // A rate too small to move an f32 weight: the validation loss never improves on the first.
     let frozen = TrainConfig { learning_rate: 1e-15, ..config };
-    let report = train(&data, Some(&held), &frozen, |_| {}).expect("train").report;
+    let report = train(&data, Some(&held), &frozen, 2, |_| {}).expect("train").report;
     assert_eq!(report.best_iteration, 20);
     assert_eq!(report.stopped_at, 20 + 3 * 20, "stopped after 3 validations without a new best");
 }
