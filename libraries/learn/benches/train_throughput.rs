@@ -112,7 +112,7 @@ fn time_side_by_side(pair: &mut [Trainer; 2], pairs: &Pairs, steps: usize, batch
 fn report(label: &str, times: &[f64], batch: usize, networks: usize) {
     let mean = times.iter().sum::<f64>() / times.len() as f64;
     println!(
-        "{label:<34} step p50 {:>6.1} ms  p99 {:>6.1} ms  {:>6.0} sequences/s  2000 steps: {:>5.0} s",
+        "{label:<40} step p50 {:>6.1} ms  p99 {:>6.1} ms  {:>6.0} sequences/s  2000 steps: {:>5.0} s",
         percentile(times, 0.5) * 1e3,
         percentile(times, 0.99) * 1e3,
         (networks * batch) as f64 / mean,
