@@ -241,7 +241,6 @@ pub fn train(
     let mut vars = VarMap::new();
     let net = GruNet::new(&vars, &Device::Cpu)?;
     seed_variables(&vars, config.seed)?;
-    let threads = threads.clamp(1, config.shards.max(1));
     let (batch, steps) = (config.batch, training.input_steps);
     let mut trainer = Trainer::new(Params::from_vars(&vars)?, batch, steps, config.shards, threads);
     let mut rng = SplitMix(config.seed ^ 0x0ba7_c4e5);
@@ -287,7 +286,7 @@ pub fn train(
         validation_losses,
         best_iteration,
         stopped_at,
-        threads,
+        threads: trainer.threads(),
         wall_secs,
         sequences_per_sec: (stopped_at * config.batch) as f64 / wall_secs,
     };

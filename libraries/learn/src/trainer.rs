@@ -33,6 +33,11 @@ impl Trainer {
         }
     }
 
+    /// The threads that run the shards: as asked, at most one per shard.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
     pub fn params(&self) -> &Params {
         &self.params
     }
