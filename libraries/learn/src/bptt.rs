@@ -37,7 +37,8 @@ impl Pairs {
 /// What one layer keeps from its forward pass for its backward pass, and its gradients there.
 #[derive(Clone, Debug)]
 struct Tape {
-    /// W_hh h(t-1) + b_hh, per step (20 x batch x GATES).
+    /// W_hh h(t-1) per step (20 x batch x GATES), with b_hh added in its n part, the one part the
+    /// backward pass reads.
     hp: Vec<f32>,
     /// r, z, n per step (20 x batch x GATES).
     gates: Vec<f32>,
@@ -208,66 +209,98 @@ impl Shard {
     }
 }
 
-/// `out = x W_ih^T + b_ih` for `rows` rows of `x`.
+/// `out = x W_ih^T` for `rows` rows of `x`; the gate loops add b_ih (a pass less over `out` than
+/// filling it with the bias for the product to add to, and the same sums).
 fn project(out: &mut [f32], x: &[f32], rows: usize, layer: &LayerParams) {
-    let out = &mut out[..rows * GATES];
-    out.chunks_exact_mut(GATES).for_each(|row| row.copy_from_slice(&layer.b_ih));
     let w_ih = Matrix::new(&layer.w_ih, GATES, layer.inputs());
-    matmul(out, Matrix::new(x, rows, layer.inputs()), w_ih.t(), true);
+    matmul(&mut out[..rows * GATES], Matrix::new(x, rows, layer.inputs()), w_ih.t(), false);
 }
 
 /// A layer over the 20 steps from its input projection `xp` (one step's rows, or each step's).
 fn layer_forward(p: &LayerParams, xp: &[f32], xp_per_step: bool, tape: &mut Tape, batch: usize) {
     let (gate_rows, state_rows) = (batch * GATES, batch * HIDDEN);
+    let biases = Biases { ih: fixed_gates(&p.b_ih), hh: fixed_gates(&p.b_hh) };
     for t in 0..GENERATED {
         let (before, from_t) = tape.h.split_at_mut(t * state_rows);
         let h_prev = if t == 0 { &tape.zeros[..state_rows] } else { &before[(t - 1) * state_rows..] };
         let hp = &mut tape.hp[t * gate_rows..(t + 1) * gate_rows];
-        hp.chunks_exact_mut(GATES).for_each(|row| row.copy_from_slice(&p.b_hh));
         if t > 0 {
-            matmul(hp, Matrix::new(h_prev, batch, HIDDEN), Matrix::new(&p.w_hh, GATES, HIDDEN).t(), true);
+            matmul(hp, Matrix::new(h_prev, batch, HIDDEN), Matrix::new(&p.w_hh, GATES, HIDDEN).t(), false);
+        } else {
+            hp.fill(0.0);
         }
         let xp_t = if xp_per_step { &xp[t * gate_rows..(t + 1) * gate_rows] } else { &xp[..gate_rows] };
-        let gates = &mut tape.gates[t * gate_rows..(t + 1) * gate_rows];
-        gates_forward(xp_t, hp, h_prev, gates, &mut from_t[..state_rows]);
+        let step = StepOut {
+            gates: &mut tape.gates[t * gate_rows..(t + 1) * gate_rows],
+            hp,
+            h: &mut from_t[..state_rows],
+        };
+        gates_forward(xp_t, &biases, h_prev, step);
     }
+}
+
+/// A layer's two biases, added to its projections in the gate loops.
+struct Biases<'a> {
+    ih: &'a [f32; GATES],
+    hh: &'a [f32; GATES],
+}
+
+/// What one step's forward pass writes: the gates and the state, and b_hh into hp's n part.
+struct StepOut<'a> {
+    gates: &'a mut [f32],
+    hp: &'a mut [f32],
+    h: &'a mut [f32],
 }
 
 /// PyTorch's GRU equations for each row: r and z from the sum of both projections, n = tanh(xp_n
 /// + r hp_n), h = n + z (h_prev - n).
-fn gates_forward(xp: &[f32], hp: &[f32], h_prev: &[f32], gates: &mut [f32], h: &mut [f32]) {
+fn gates_forward(xp: &[f32], biases: &Biases, h_prev: &[f32], out: StepOut) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         #[allow(unsafe_code)]
         // SAFETY: `gates_forward_avx2` only needs AVX2, which the CPU was just found to have.
-        return unsafe { gates_forward_avx2(xp, hp, h_prev, gates, h) };
+        return unsafe { gates_forward_avx2(xp, biases, h_prev, out) };
     }
-    gates_forward_portable(xp, hp, h_prev, gates, h);
+    gates_forward_portable(xp, biases, h_prev, out);
 }
 
 /// The same loops compiled 8 lanes wide (the activations are most of a step's arithmetic outside
 /// the matrix products, which `gemm` dispatches on its own).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn gates_forward_avx2(xp: &[f32], hp: &[f32], h_prev: &[f32], gates: &mut [f32], h: &mut [f32]) {
-    gates_forward_portable(xp, hp, h_prev, gates, h);
+fn gates_forward_avx2(xp: &[f32], biases: &Biases, h_prev: &[f32], out: StepOut) {
+    gates_forward_portable(xp, biases, h_prev, out);
 }
 
 #[inline(always)]
-fn gates_forward_portable(xp: &[f32], hp: &[f32], h_prev: &[f32], gates: &mut [f32], h: &mut [f32]) {
-    let rows = xp.chunks_exact(GATES).zip(hp.chunks_exact(GATES)).zip(gates.chunks_exact_mut(GATES));
-    for (((x, p), g), (prev, h)) in rows.zip(h_prev.chunks_exact(HIDDEN).zip(h.chunks_exact_mut(HIDDEN))) {
-        let (x, p, g, prev, h) = (split3(x), split3(p), split3_mut(g), fixed(prev), fixed_mut(h));
+fn gates_forward_portable(xp: &[f32], biases: &Biases, h_prev: &[f32], out: StepOut) {
+    let (b_x, b_p) = (split3(biases.ih), split3(biases.hh));
+    let rows =
+        xp.chunks_exact(GATES).zip(out.hp.chunks_exact_mut(GATES)).zip(out.gates.chunks_exact_mut(GATES));
+    for (((x, p), g), (prev, h)) in rows.zip(h_prev.chunks_exact(HIDDEN).zip(out.h.chunks_exact_mut(HIDDEN)))
+    {
+        let (x, p, g, prev, h) = (split3(x), split3_mut(p), split3_mut(g), fixed(prev), fixed_mut(h));
         let (g_r, g_z, g_n) = g;
         for i in 0..HIDDEN {
-            g_r[i] = sigmoid(x.0[i] + p.0[i]);
-            g_z[i] = sigmoid(x.1[i] + p.1[i]);
+            g_r[i] = sigmoid((x.0[i] + b_x.0[i]) + (p.0[i] + b_p.0[i]));
+            g_z[i] = sigmoid((x.1[i] + b_x.1[i]) + (p.1[i] + b_p.1[i]));
         }
         for i in 0..HIDDEN {
-            g_n[i] = tanh(x.2[i] + g_r[i] * p.2[i]);
+            p.2[i] += b_p.2[i];
+            g_n[i] = tanh((x.2[i] + b_x.2[i]) + g_r[i] * p.2[i]);
             h[i] = g_n[i] + g_z[i] * (prev[i] - g_n[i]);
         }
     }
+}
+
+/// # Panics
+/// On a slice of another length: biases and the rows cut from gate buffers hold GATES values.
+fn fixed_gates(values: &[f32]) -> &[f32; GATES] {
+    values.try_into().expect("GATES values")
+}
+
+fn fixed_gates_mut(values: &mut [f32]) -> &mut [f32; GATES] {
+    values.try_into().expect("GATES values")
 }
 
 /// A row of GATES as its r, z and n parts, sized so that loops over them need no bounds checks
@@ -389,8 +422,25 @@ fn weight_gradients(tape: &Tape, grads: &mut LayerParams, batch: usize) {
     let rows = GENERATED * batch;
     let later = Matrix::new(&tape.dhp[batch * GATES..rows * GATES], rows - batch, GATES);
     matmul(&mut grads.w_hh, later.t(), Matrix::new(&tape.h, rows - batch, HIDDEN), false);
-    column_sums(&tape.dhp[..rows * GATES], &mut grads.b_hh);
-    column_sums(&tape.dxp[..rows * GATES], &mut grads.b_ih);
+    bias_gradients(&tape.dxp[..rows * GATES], &tape.dhp[..rows * GATES], grads);
+}
+
+/// Both biases' gradients, the column sums of `dxp` and `dhp`. Their r and z parts hold the same
+/// values, so those columns are summed once.
+fn bias_gradients(dxp: &[f32], dhp: &[f32], grads: &mut LayerParams) {
+    let (b_hh, b_ih_n) = (fixed_gates_mut(&mut grads.b_hh), &mut [0.0; HIDDEN]);
+    b_hh.fill(0.0);
+    for (x, p) in dxp.chunks_exact(GATES).zip(dhp.chunks_exact(GATES)) {
+        add_row(b_hh, fixed_gates(p));
+        add_row(b_ih_n, fixed(&x[2 * HIDDEN..]));
+    }
+    grads.b_ih[..2 * HIDDEN].copy_from_slice(&b_hh[..2 * HIDDEN]);
+    grads.b_ih[2 * HIDDEN..].copy_from_slice(b_ih_n);
+}
+
+#[inline(always)]
+fn add_row<const N: usize>(sums: &mut [f32; N], row: &[f32; N]) {
+    sums.iter_mut().zip(row).for_each(|(s, v)| *s += v);
 }
 
 /// `out[j]` = the sum of column j of the row-major `values`, `out.len()` columns wide.
@@ -398,5 +448,81 @@ fn column_sums(values: &[f32], out: &mut [f32]) {
     out.fill(0.0);
     for row in values.chunks_exact(out.len()) {
         out.iter_mut().zip(row).for_each(|(o, v)| *o += v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::augment::SplitMix;
+
+    const ROWS: usize = 37;
+
+    type Forward = fn(&[f32], &Biases, &[f32], StepOut);
+    type Backward = fn(&[f32], &mut [f32], &StepTape, &mut [f32], &mut [f32]);
+
+    /// Values over [-scale, scale], wide enough at 60 to reach `exp`'s clamps.
+    fn values(count: usize, scale: f64, rng: &mut SplitMix) -> Vec<f32> {
+        (0..count).map(|_| ((rng.uniform() * 2.0 - 1.0) * scale) as f32).collect()
+    }
+
+    fn bits(values: &[f32]) -> Vec<u32> {
+        values.iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// A step's inputs to both gate loops.
+    struct Inputs {
+        b_ih: Vec<f32>,
+        b_hh: Vec<f32>,
+        xp: Vec<f32>,
+        hp: Vec<f32>,
+        h_prev: Vec<f32>,
+        dh_out: Vec<f32>,
+    }
+
+    impl Inputs {
+        fn new(rng: &mut SplitMix) -> Self {
+            Self {
+                b_ih: values(GATES, 1.0, rng),
+                b_hh: values(GATES, 1.0, rng),
+                xp: values(ROWS * GATES, 60.0, rng),
+                hp: values(ROWS * GATES, 4.0, rng),
+                h_prev: values(ROWS * HIDDEN, 1.0, rng),
+                dh_out: values(ROWS * HIDDEN, 1.0, rng),
+            }
+        }
+
+        /// The forward loop's gates, hp and state.
+        fn forward(&self, run: Forward) -> [Vec<f32>; 3] {
+            let biases = Biases { ih: fixed_gates(&self.b_ih), hh: fixed_gates(&self.b_hh) };
+            let (mut gates, mut hp, mut h) =
+                (vec![0.0; ROWS * GATES], self.hp.clone(), vec![0.0; ROWS * HIDDEN]);
+            run(&self.xp, &biases, &self.h_prev, StepOut { gates: &mut gates, hp: &mut hp, h: &mut h });
+            [gates, hp, h]
+        }
+
+        /// The backward loop's dh_next, dxp and dhp on what `forward` kept.
+        fn backward(&self, kept: &[Vec<f32>; 3], run: Backward) -> [Vec<f32>; 3] {
+            let step = StepTape { gates: &kept[0], hp: &kept[1], h_prev: &self.h_prev };
+            let (mut next, mut dxp, mut dhp) =
+                (self.dh_out.clone(), vec![0.0; ROWS * GATES], vec![0.0; ROWS * GATES]);
+            run(&self.dh_out, &mut next, &step, &mut dxp, &mut dhp);
+            [next, dxp, dhp]
+        }
+    }
+
+    /// Both gate loops on the AVX2 path (where the CPU has it) and on the baseline one.
+    #[test]
+    fn the_gate_loops_give_the_same_bits_at_every_vector_width() {
+        let inputs = Inputs::new(&mut SplitMix(5));
+        let (wide, portable) = (inputs.forward(gates_forward), inputs.forward(gates_forward_portable));
+        assert_eq!(wide.each_ref().map(|v| bits(v)), portable.each_ref().map(|v| bits(v)), "forward");
+        let wide_back = inputs.backward(&wide, gates_backward);
+        let portable_back = inputs.backward(&wide, gates_backward_portable);
+        assert_eq!(
+            wide_back.each_ref().map(|v| bits(v)),
+            portable_back.each_ref().map(|v| bits(v)),
+            "backward"
+        );
     }
 }
