@@ -24,7 +24,7 @@ fn train_then_eval_writes_a_model_and_prints_metrics() {
     }
     let report = dir.join("report");
     let eval = Command::new(GRASPFLOW)
-        .args(["eval", "--json", "--model"])
+        .args(["eval", "--json", "--by-position", "--model"])
         .arg(&dir)
         .arg("--report")
         .arg(&report)
@@ -42,12 +42,43 @@ fn train_then_eval_writes_a_model_and_prints_metrics() {
     assert_eq!(metrics["tool_point"], "naoqi_hand");
     assert!(metrics["svm"]["test_accuracy"].as_f64().expect("accuracy") >= 0.9, "{metrics}");
     assert_eq!(metrics["heldout_positions"]["positions"].as_array().map(Vec::len), Some(4), "{metrics}");
+    assert_counts_by_position(&stdout, &metrics);
     assert_figures(&report);
 
     let missing =
         Command::new(GRASPFLOW).args(["eval", "--model", "/nonexistent/model"]).output().expect("eval");
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/model/dataset.json"));
+}
+
+/// `--by-position` has a row per table position, and its counts add up to those of the metrics.
+fn assert_counts_by_position(stdout: &str, metrics: &serde_json::Value) {
+    let table = stdout.split("by table position").nth(1).expect("the by-position table");
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(3)
+        .map(|line| line.split_whitespace().collect::<Vec<_>>())
+        .take_while(|words| words.first().is_some_and(|w| w.parse::<usize>().is_ok()))
+        .collect();
+    assert!(rows.len() > 4, "{table}");
+    // After the position and the arm, each set is "n mean max" or "-".
+    let mut totals = [0u64; 3];
+    for row in &rows {
+        let mut words = row[2..].iter();
+        for total in &mut totals {
+            let first = words.next().expect("a cell");
+            if *first != "-" {
+                *total += first.parse::<u64>().expect("n");
+                assert!(
+                    words.next().and_then(|m| m.parse::<f64>().ok()).is_some_and(f64::is_finite),
+                    "{row:?}"
+                );
+                words.next();
+            }
+        }
+    }
+    let count = |key: &str| metrics[key]["count"].as_u64().expect("count");
+    assert_eq!(totals, [count("left") + count("right"), count("perturbation"), count("heldout_positions")]);
 }
 
 /// Every figure is a PNG of its stated size that is not blank, and the report links each.

@@ -3,7 +3,9 @@
 //! and for the comparison networks; the SVM's test accuracy and its (C, gamma) sweep.
 
 use super::demos::read_demos;
-use super::{read_json, report, write_json, DatasetFile, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR};
+use super::{
+    by_position, read_json, report, write_json, DatasetFile, EvalArgs, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR,
+};
 use anyhow::{bail, Result};
 use graspflow_learn::augment::SplitMix;
 use graspflow_learn::dataset::Sample;
@@ -138,6 +140,11 @@ pub fn arm_index(arm: Arm) -> usize {
     usize::from(arm == Arm::Right)
 }
 
+/// The `indices` whose samples are of one of `arms`, in order: those [`errors_on`] measures.
+pub fn measured(samples: &[Sample], indices: &[usize], arms: &[Arm]) -> Vec<usize> {
+    indices.iter().copied().filter(|i| arms.contains(&samples[*i].arm)).collect()
+}
+
 /// Errors of `models` from the demonstrated starts of the `indices` samples of `arms`.
 fn errors_on(
     pepper: &Pepper,
@@ -146,7 +153,7 @@ fn errors_on(
     indices: &[usize],
     arms: &[Arm],
 ) -> Vec<f64> {
-    let chosen = indices.iter().map(|i| &samples[*i]).filter(|s| arms.contains(&s.arm));
+    let chosen = measured(samples, indices, arms).into_iter().map(|i| &samples[i]);
     chosen.map(|s| final_error_mm(pepper, &models[arm_index(s.arm)], s, &s.initial)).collect()
 }
 
@@ -181,7 +188,7 @@ fn perturbation_errors(pepper: &Pepper, models: &[TrajectoryModel; 2], dataset: 
         .collect()
 }
 
-const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
+pub const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
 
 /// Every network of a model folder: the main pair and the comparisons `train` wrote.
 #[derive(Debug)]
@@ -300,7 +307,8 @@ fn dataset_on(model: DatasetFile, demos: &Path) -> Result<DatasetFile> {
     })
 }
 
-pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, json: bool) -> Result<()> {
+pub fn eval_cmd(args: &EvalArgs) -> Result<()> {
+    let (dir, demos, report_dir) = (args.model.as_path(), args.demos.as_deref(), args.report.as_deref());
     let pepper = Pepper::load_default()?;
     let mut dataset: DatasetFile = read_json(&dir.join("dataset.json"))?;
     if let Some(demos) = demos {
@@ -323,12 +331,15 @@ pub fn eval_cmd(dir: &Path, demos: Option<&Path>, report_dir: Option<&Path>, jso
         (Some(_), None) => {}
     }
     print_metrics(&metrics);
+    if args.by_position {
+        by_position::print(&dataset, &errors);
+    }
     let evaluation = Evaluation { dir, dataset, models, sweep, errors, metrics };
     if let Some(report_dir) = report_dir {
         report::write(&evaluation, report_dir)?;
         println!("report written to {}", report_dir.join("report.md").display());
     }
-    if json {
+    if args.json {
         println!("{}", serde_json::to_string(&evaluation.metrics)?);
     }
     Ok(())

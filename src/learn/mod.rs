@@ -9,6 +9,7 @@
 //! without the held-out table positions (`heldout_positions/`). `eval` writes `metrics.json` and,
 //! with `--report`, the figures and `report.md`.
 
+mod by_position;
 mod collect;
 mod demos;
 mod eval;
@@ -190,11 +191,14 @@ pub struct EvalArgs {
     /// Also print metrics.json as the last line of standard output.
     #[arg(long)]
     json: bool,
+    /// Also print the errors by the table position the cube stood at.
+    #[arg(long)]
+    by_position: bool,
 }
 
 impl EvalArgs {
     pub fn run(self) -> Result<()> {
-        eval::eval_cmd(&self.model, self.demos.as_deref(), self.report.as_deref(), self.json)
+        eval::eval_cmd(&self)
     }
 }
 
