@@ -8,16 +8,16 @@ use graspflow_robot::Arm;
 use std::collections::BTreeMap;
 
 /// One position's errors in each of the three sets that have them.
-#[derive(Debug, Default, PartialEq)]
-pub struct PositionErrors {
-    pub arms: Vec<Arm>,
-    pub held_out_images: Vec<f64>,
-    pub perturbed_starts: Vec<f64>,
-    pub never_shown: Vec<f64>,
+#[derive(Debug, Default)]
+struct PositionErrors {
+    arms: Vec<Arm>,
+    held_out_images: Vec<f64>,
+    perturbed_starts: Vec<f64>,
+    never_shown: Vec<f64>,
 }
 
 /// Every error of `errors` that belongs to a sample, by that sample's table position.
-pub fn group(dataset: &DatasetFile, errors: &Errors) -> BTreeMap<usize, PositionErrors> {
+fn group(dataset: &DatasetFile, errors: &Errors) -> BTreeMap<usize, PositionErrors> {
     let samples = &dataset.samples;
     let mut positions: BTreeMap<usize, PositionErrors> = BTreeMap::new();
     let mut add = |indices: Vec<usize>, errors: &[f64], pick: fn(&mut PositionErrors) -> &mut Vec<f64>| {
