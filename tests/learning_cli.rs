@@ -42,7 +42,11 @@ fn train_then_eval_writes_a_model_and_prints_metrics() {
     assert_eq!(metrics["tool_point"], "naoqi_hand");
     assert!(metrics["svm"]["test_accuracy"].as_f64().expect("accuracy") >= 0.9, "{metrics}");
     assert_eq!(metrics["heldout_positions"]["positions"].as_array().map(Vec::len), Some(4), "{metrics}");
-    assert_counts_by_position(&stdout, &metrics);
+    let dataset: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("dataset.json")).expect("dataset.json"))
+            .expect("dataset JSON");
+    let training_images = dataset["train"].as_array().expect("train indices").len() as u64;
+    assert_counts_by_position(&stdout, &metrics, training_images);
     assert_figures(&report);
 
     let missing =
@@ -51,8 +55,9 @@ fn train_then_eval_writes_a_model_and_prints_metrics() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/model/dataset.json"));
 }
 
-/// `--by-position` has a row per table position, and its counts add up to those of the metrics.
-fn assert_counts_by_position(stdout: &str, metrics: &serde_json::Value) {
+/// `--by-position` has a row per table position, and its counts add up to the training images and
+/// to those of the metrics.
+fn assert_counts_by_position(stdout: &str, metrics: &serde_json::Value, training_images: u64) {
     let table = stdout.split("by table position").nth(1).expect("the by-position table");
     let rows: Vec<Vec<&str>> = table
         .lines()
@@ -62,7 +67,7 @@ fn assert_counts_by_position(stdout: &str, metrics: &serde_json::Value) {
         .collect();
     assert!(rows.len() > 4, "{table}");
     // After the position and the arm, each set is "n mean max" or "-".
-    let mut totals = [0u64; 3];
+    let mut totals = [0u64; 4];
     for row in &rows {
         let mut words = row[2..].iter();
         for total in &mut totals {
@@ -78,7 +83,8 @@ fn assert_counts_by_position(stdout: &str, metrics: &serde_json::Value) {
         }
     }
     let count = |key: &str| metrics[key]["count"].as_u64().expect("count");
-    assert_eq!(totals, [count("left") + count("right"), count("perturbation"), count("heldout_positions")]);
+    let held_out = count("left") + count("right");
+    assert_eq!(totals, [training_images, held_out, count("perturbation"), count("heldout_positions")]);
 }
 
 /// Every figure is a PNG of its stated size that is not blank, and the report links each.

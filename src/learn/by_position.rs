@@ -7,10 +7,11 @@ use super::DatasetFile;
 use graspflow_robot::Arm;
 use std::collections::BTreeMap;
 
-/// One position's errors in each of the three sets that have them.
+/// One position's errors in each of the four sets that have them.
 #[derive(Debug, Default)]
 struct PositionErrors {
     arms: Vec<Arm>,
+    training_images: Vec<f64>,
     held_out_images: Vec<f64>,
     perturbed_starts: Vec<f64>,
     never_shown: Vec<f64>,
@@ -30,6 +31,7 @@ fn group(dataset: &DatasetFile, errors: &Errors) -> BTreeMap<usize, PositionErro
         }
     };
     let test = &dataset.test;
+    add(measured(samples, &dataset.train, &BOTH), &errors.training, |p| &mut p.training_images);
     add(measured(samples, test, &[Arm::Left]), &errors.left, |p| &mut p.held_out_images);
     add(measured(samples, test, &[Arm::Right]), &errors.right, |p| &mut p.held_out_images);
     let starts = perturbed_starts(dataset).into_iter().map(|(index, _)| index).collect();
@@ -44,11 +46,14 @@ pub fn print(dataset: &DatasetFile, errors: &Errors) {
     println!(
         "by table position (final hand-position error, mm; never shown: the held-out-position networks):"
     );
-    println!("  position  arm         held-out images     perturbed starts    never shown");
-    println!("  {:>8}  {:<10} {}", "", "", ["n   mean    max"; 3].map(|h| format!("{h:>18}")).join(" "));
+    println!(
+        "  position  arm         training images     held-out images     perturbed starts    never shown"
+    );
+    println!("  {:>8}  {:<10} {}", "", "", ["n   mean    max"; 4].map(|h| format!("{h:>18}")).join(" "));
     for (position, errors) in group(dataset, errors) {
         let arms: Vec<String> = errors.arms.iter().map(|arm| format!("{arm:?}").to_lowercase()).collect();
-        let sets = [&errors.held_out_images, &errors.perturbed_starts, &errors.never_shown];
+        let sets =
+            [&errors.training_images, &errors.held_out_images, &errors.perturbed_starts, &errors.never_shown];
         let cells = sets.map(|set| cell(set)).join(" ");
         println!("  {position:>8}  {:<10} {cells}", arms.join(","));
     }

@@ -80,6 +80,8 @@ pub struct Metrics {
 pub struct Errors {
     pub left: Vec<f64>,
     pub right: Vec<f64>,
+    /// The main networks from the demonstrated starts of their own training images, both arms.
+    pub training: Vec<f64>,
     pub perturbation: Vec<f64>,
     pub heldout_positions: Vec<f64>,
     pub original_data: Vec<f64>,
@@ -217,6 +219,7 @@ fn all_errors(pepper: &Pepper, models: &Models, dataset: &DatasetFile) -> Errors
     let mut errors = Errors {
         left: errors_on(pepper, main, samples, test, &[Arm::Left]),
         right: errors_on(pepper, main, samples, test, &[Arm::Right]),
+        training: errors_on(pepper, main, samples, &dataset.train, &BOTH),
         perturbation: perturbation_errors(pepper, main, dataset),
         ..Errors::default()
     };
