@@ -4,20 +4,20 @@
 //! `cargo bench --bench grasp_latency [-- --trials N --frames N]`
 
 use anyhow::{bail, Context, Result};
-use graspflow_detector::{to_message, ImageView, MarkerDetector, RustDetector};
-use graspflow_generator::Generator;
+use graspflow_arm_selector::{Selector, SelectorConfig};
 use graspflow_learn::store::{default_model_dir, svm_path};
 use graspflow_learn::svm::ArmSelector;
 use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::Header;
-use graspflow_selector::{Selector, SelectorConfig};
 use graspflow_sim::body::Body;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::{Lighting, Renderer};
+use graspflow_trajectory_generator::Generator;
 use graspflow_trials::{percentile, plan_trials, PlacementMode};
+use graspflow_vision::{to_message, ImageView, MarkerDetector, RustDetector};
 mod common;
 
 use common::arg;

@@ -2,7 +2,7 @@
 #
 #   1. On the machine that runs this graph, as its user (the sidecar's unix socket,
 #      /tmp/graspflow-naoqi/sidecar.sock, is that user's alone), with `pip install qi`:
-#        python3 nodes/executor/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
+#        python3 libraries/naoqi/naoqi/graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 --wake-up
 #   2. graspflow run pipelines/grasp_pepper.yaml        (built with --features opencv for the camera)
 #   3. Put the cube down anywhere on the marked band, then ask for one grasp (the head finds it):
 #        graspflow topic pub /grasp_request graspflow_msgs/msg/GraspRequest '{}'

@@ -7,7 +7,7 @@
 #   robot$       graspflow run pipelines/grasp_sim_two_hosts.yaml --host robot --listen tcp/0.0.0.0:7447
 #   workstation$ graspflow run pipelines/grasp_sim_two_hosts.yaml --host workstation --connect tcp/ROBOT:7447
 #
-# Either host's end (the trials finished, or Ctrl-C) ends the other; see README "Two machines".
+# Either host's end (the trials finished, or Ctrl-C) ends the other; see docs/pipelines.md, "Two machines".
 name: grasp-sim-two-hosts
 bus:
   prefix: grasp-sim-2h

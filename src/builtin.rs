@@ -63,20 +63,32 @@ pub fn find(name: &Path) -> Option<&'static Builtin> {
 /// A pipeline file, or the name of a pipeline built into the binary (`graspflow pipelines`).
 pub fn load(file: &Path, overrides: &[String]) -> Result<Graph> {
     let catalog = crate::programs::catalog();
-    if !file.exists() {
-        if let Some(builtin) = find(file) {
-            return Ok(graspflow_launch::load_text(&builtin.label(), builtin.text, overrides, &catalog)?);
+    match instead_of(file)? {
+        Some(builtin) => {
+            Ok(graspflow_launch::load_text(&builtin.label(), builtin.text, overrides, &catalog)?)
         }
-        if let Some(builtin) = file.file_name().and_then(|name| find(Path::new(name))) {
-            bail!(
-                "{}: no such file; {:?} is also a pipeline built into graspflow: `graspflow run {}`",
-                file.display(),
-                builtin.name,
-                builtin.name
-            );
-        }
+        None => Ok(graspflow_launch::load(file, overrides, &catalog)?),
     }
-    Ok(graspflow_launch::load(file, overrides, &catalog)?)
+}
+
+/// The built-in pipeline `file` names when there is no such file; an error that says so when
+/// only its file name is one (`pipelines/grasp_sim.yaml` from another folder).
+pub fn instead_of(file: &Path) -> Result<Option<&'static Builtin>> {
+    if file.exists() {
+        return Ok(None);
+    }
+    if let Some(builtin) = find(file) {
+        return Ok(Some(builtin));
+    }
+    if let Some(builtin) = file.file_name().and_then(|name| find(Path::new(name))) {
+        bail!(
+            "{}: no such file; {:?} is also a pipeline built into graspflow: `graspflow run {}`",
+            file.display(),
+            builtin.name,
+            builtin.name
+        );
+    }
+    Ok(None)
 }
 
 pub fn names() -> String {

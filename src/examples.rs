@@ -37,118 +37,149 @@ fn trajectory() -> JointTrajectory {
 
 /// `(type name, CDR payload)` for every message type.
 pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
-    fn one<T: Message>(message: T) -> Result<(&'static str, Vec<u8>), EncodeError> {
-        Ok((T::TYPE_NAME, message.encode()?))
-    }
-    let state = JointState {
-        header: header(),
-        name: vec!["HeadYaw".into(), "HeadPitch".into()],
-        position: vec![0.1, 0.35],
-        velocity: vec![0.0; 2],
-        effort: vec![],
-    };
     Ok(vec![
         one(header())?,
         one(frame())?,
-        one(state)?,
+        one(joint_state())?,
         one(trajectory())?,
-        one(MarkerDetection {
-            header: header(),
-            found: true,
-            cx: 161.5,
-            cy: 120.25,
-            area_px: 96,
-            confidence: 0.97,
-            image_width: 320,
-            image_height: 240,
-        })?,
-        one(ArmChoice {
-            header: header(),
-            arm: ARM_LEFT,
-            cx: 161.5,
-            cy: 120.25,
-            head_pitch: 0.35,
-            head_yaw: 0.1,
-            decision_value: -1.2,
-        })?,
+        one(detection())?,
+        one(arm_choice())?,
         one(GraspRequest { header: header(), trial: 1 })?,
-        one(SimScene {
-            header: header(),
-            trial: 1,
-            torso_from_cube: Point { x: 0.25, y: 0.05, z: 0.0275 },
-            table_height_offset_m: 0.0,
-            start_noise_rad: 0.2,
-        })?,
-        one(GazeStatus {
-            header: header(),
-            trial: 1,
-            state: GAZE_READY.into(),
-            cx: 161.5,
-            cy: 120.25,
-            head_yaw: 0.1,
-            head_pitch: 0.35,
-            elapsed_secs: 1.4,
-            reason: String::new(),
-        })?,
-        one(GraspResult {
-            header: header(),
-            trial: 1,
-            success: true,
-            arm: ARM_LEFT,
-            hand_error_mm: 6.2,
-            lateral_error_mm: 4.1,
-            vertical_error_mm: 4.6,
-            table_clearance_mm: 12.5,
-            tool_point: "naoqi_hand".into(),
-            failure: String::new(),
-            reason: String::new(),
-        })?,
-        one(TrajectoryTiming {
-            header: header(),
-            arm: ARM_RIGHT,
-            inference_secs: 0.00023,
-            frame_to_trajectory_secs: 0.0019,
-            clamped_values: 0,
-            projected_points: 0,
-        })?,
-        one(ExecutionStatus {
-            header: header(),
-            arm: ARM_RIGHT,
-            state: EXECUTION_REJECTED.into(),
-            reason: "point 20: RElbowRoll = 1.5700 rad is outside its limits [0.0087, 1.5621]".into(),
-            max_tracking_error_rad: 0.0,
-        })?,
+        one(sim_scene())?,
+        one(gaze_status())?,
+        one(grasp_result())?,
+        one(trajectory_timing())?,
+        one(execution_status())?,
         one(Bool { data: true })?,
         one(StringMsg { data: "<robot name=\"pepper\"><link name=\"torso\"/></robot>".into() })?,
         one(transforms())?,
         one(Calibration::PEPPER_BOTTOM.camera_info(header()))?,
         one(hand_path())?,
-        one(graspflow_visualizer::annotate(&MarkerDetection {
-            header: header(),
-            found: true,
-            cx: 160.5,
-            cy: 118.25,
-            area_px: 412,
-            confidence: 0.97,
-            image_width: 320,
-            image_height: 240,
-        }))?,
-        one(TraceEvents {
-            node: "detector".into(),
-            clock_id: "5f0c3c1e-9d7a-4c43-8a51-2b1f6f0e1a90".into(),
-            topics: vec!["/camera/image".into(), "/marker".into()],
-            stamp_nanos: vec![1_765_000_000_000_000_000; 2],
-            kinds: vec![TRACE_RECEIVED, TRACE_PUBLISHED],
-            monotonic_nanos: vec![81_000_000_000, 81_000_076_000],
-        })?,
-        one(LauncherStatus {
-            host: "robot".into(),
-            pipeline: "grasp-sim-two-hosts".into(),
-            state: LAUNCHER_RUNNING.into(),
-            reason: String::new(),
-            stamp_nanos: 1_765_000_000_000_000_000,
-        })?,
+        one(graspflow_visualization::annotate(&detection()))?,
+        one(trace_events())?,
+        one(launcher_status())?,
     ])
+}
+
+fn one<T: Message>(message: T) -> Result<(&'static str, Vec<u8>), EncodeError> {
+    Ok((T::TYPE_NAME, message.encode()?))
+}
+
+fn joint_state() -> JointState {
+    JointState {
+        header: header(),
+        name: vec!["HeadYaw".into(), "HeadPitch".into()],
+        position: vec![0.1, 0.35],
+        velocity: vec![0.0; 2],
+        effort: vec![],
+    }
+}
+
+fn detection() -> MarkerDetection {
+    MarkerDetection {
+        header: header(),
+        found: true,
+        cx: 161.5,
+        cy: 120.25,
+        area_px: 96,
+        confidence: 0.97,
+        image_width: 320,
+        image_height: 240,
+    }
+}
+
+fn arm_choice() -> ArmChoice {
+    ArmChoice {
+        header: header(),
+        arm: ARM_LEFT,
+        cx: 161.5,
+        cy: 120.25,
+        head_pitch: 0.35,
+        head_yaw: 0.1,
+        decision_value: -1.2,
+    }
+}
+
+fn sim_scene() -> SimScene {
+    SimScene {
+        header: header(),
+        trial: 1,
+        torso_from_cube: Point { x: 0.25, y: 0.05, z: 0.0275 },
+        table_height_offset_m: 0.0,
+        start_noise_rad: 0.2,
+    }
+}
+
+fn gaze_status() -> GazeStatus {
+    GazeStatus {
+        header: header(),
+        trial: 1,
+        state: GAZE_READY.into(),
+        cx: 161.5,
+        cy: 120.25,
+        head_yaw: 0.1,
+        head_pitch: 0.35,
+        elapsed_secs: 1.4,
+        reason: String::new(),
+    }
+}
+
+fn grasp_result() -> GraspResult {
+    GraspResult {
+        header: header(),
+        trial: 1,
+        success: true,
+        arm: ARM_LEFT,
+        hand_error_mm: 6.2,
+        lateral_error_mm: 4.1,
+        vertical_error_mm: 4.6,
+        table_clearance_mm: 12.5,
+        tool_point: "naoqi_hand".into(),
+        failure: String::new(),
+        reason: String::new(),
+    }
+}
+
+fn trajectory_timing() -> TrajectoryTiming {
+    TrajectoryTiming {
+        header: header(),
+        arm: ARM_RIGHT,
+        inference_secs: 0.00023,
+        frame_to_trajectory_secs: 0.0019,
+        clamped_values: 0,
+        projected_points: 0,
+    }
+}
+
+fn execution_status() -> ExecutionStatus {
+    ExecutionStatus {
+        header: header(),
+        arm: ARM_RIGHT,
+        state: EXECUTION_REJECTED.into(),
+        reason: "point 20: RElbowRoll = 1.5700 rad is outside its limits [0.0087, 1.5621]".into(),
+        max_tracking_error_rad: 0.0,
+    }
+}
+
+fn trace_events() -> TraceEvents {
+    TraceEvents {
+        node: "detector".into(),
+        clock_id: "5f0c3c1e-9d7a-4c43-8a51-2b1f6f0e1a90".into(),
+        topics: vec!["/camera/image".into(), "/marker".into()],
+        stamp_nanos: vec![1_765_000_000_000_000_000; 2],
+        kinds: vec![TRACE_RECEIVED, TRACE_PUBLISHED],
+        monotonic_nanos: vec![81_000_000_000, 81_000_076_000],
+    }
+}
+
+fn launcher_status() -> LauncherStatus {
+    LauncherStatus {
+        host: "robot".into(),
+        pipeline: "grasp-sim-two-hosts".into(),
+        state: LAUNCHER_RUNNING.into(),
+        reason: String::new(),
+        stamp_nanos: 1_765_000_000_000_000_000,
+    }
 }
 
 fn transforms() -> TFMessage {

@@ -2,12 +2,13 @@
 
 use crate::args::seconds;
 use crate::builtin::load;
+use crate::record_cmds::record_tap;
 use anyhow::{bail, Result};
+use graspflow_launch::taps::View;
 use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC};
-use graspflow_launch::{Graph, RunOptions, StopReason};
+use graspflow_launch::{Graph, GraphBuilder, LaunchPlan, Links, RunSettings, StopReason};
 use std::fmt::Write as _;
-use std::path::PathBuf;
-use std::time::Duration;
+use std::path::{Path, PathBuf};
 
 /// Check a pipeline file: exit 0 with a summary, or 1 with every error as file:line:column.
 #[derive(clap::Args, Debug)]
@@ -142,36 +143,16 @@ pub struct RunArgs {
     record_topics: Vec<String>,
     /// Serve the graph live to Foxglove (a `foxglove_bridge` node is added, subscribed to every
     /// topic) on ADDR, by default Foxglove's usual 127.0.0.1:8765.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = graspflow_foxglove::node::DEFAULT_ADDRESS)]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = graspflow_foxglove_bridge::node::DEFAULT_ADDRESS)]
     view: Option<String>,
 }
 
 impl RunArgs {
     pub fn run(self) -> Result<()> {
         graspflow_sdk::logging::init(Some("launch"));
-        let mut graph = load(&self.pipeline, &self.overrides)?;
-        if let Some(listen) = &self.listen {
-            graph.bus.zenoh.listen = vec![listen.clone()];
-        }
-        if !self.connect.is_empty() {
-            graph.bus.zenoh.connect.clone_from(&self.connect);
-        }
-        if let Some(dir) = &self.certs {
-            graph.bus.zenoh.tls = Some(graspflow_transport::ZenohTls { dir: dir.clone(), identity: None });
-        }
-        let declared = graph.nodes.len();
-        if let Some(file) = &self.record {
-            graph = crate::record_cmds::with_recorder(graph, file, &self.record_topics)?;
-        }
-        if let Some(address) = &self.view {
-            graph = with_viewer(graph, address)?;
-        }
-        // Taps run where they were asked for.
-        for tap in &mut graph.nodes[declared..] {
-            tap.host.clone_from(&self.host);
-        }
-        let summary = graspflow_launch::run(&graph, &self.options(&graph)?)?;
-        print_summary(&graph, &summary);
+        let plan = self.plan()?;
+        let summary = plan.run(&self.settings()?)?;
+        print_summary(&plan.graph, &summary);
         let stages = StageTable::from_batches(&summary.trace, DEFAULT_END_TOPIC);
         if stages.frames > 0 {
             print!("hop trace: {}", stages.render());
@@ -186,28 +167,44 @@ impl RunArgs {
         Ok(())
     }
 
-    fn options(&self, graph: &Graph) -> Result<RunOptions> {
-        let stamp =
-            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default().as_secs();
-        Ok(RunOptions {
-            graspflow: std::env::current_exe()?,
-            run_dir: self.run_dir.join(format!("{}-{stamp}", graph.name)),
-            duration: self.duration_secs.map(|secs| seconds("--for", secs)).transpose()?,
-            host: self.host.clone(),
-            grace: seconds("--grace", self.grace)?,
-            linger: Duration::from_secs(1),
-            overrides: self.overrides.clone(),
-            registry: graspflow_launch::registry_dir(),
-        })
+    /// The graph that runs: launch's, from the pipeline and what the flags ask of it.
+    fn plan(&self) -> Result<LaunchPlan> {
+        let links =
+            Links { listen: self.listen.clone(), connect: self.connect.clone(), certs: self.certs.clone() };
+        let record = self.record.clone().map(|file| record_tap(file, self.record_topics.clone()));
+        let view = self.view.as_deref().map(viewer).transpose()?;
+        Ok(builder(&self.pipeline, &self.overrides)?
+            .links(links)
+            .record(record)
+            .view(view)
+            .host(self.host.clone())
+            .build()?)
+    }
+
+    fn settings(&self) -> Result<RunSettings> {
+        let mut settings = RunSettings::new(std::env::current_exe()?, self.run_dir.clone());
+        settings.duration = self.duration_secs.map(|secs| seconds("--for", secs)).transpose()?;
+        settings.grace = seconds("--grace", self.grace)?;
+        Ok(settings)
     }
 }
 
-/// `graph` with a `foxglove_bridge` on `address` subscribed to every topic.
-pub fn with_viewer(graph: Graph, address: &str) -> Result<Graph> {
-    graspflow_foxglove::parse_address(address).map_err(|err| anyhow::anyhow!("--view: {err}"))?;
-    let topics: Vec<String> = graph.topics.keys().cloned().collect();
-    let params = serde_json::json!({"address": address});
-    Ok(crate::record_cmds::with_tap_node(graph, "foxglove_bridge", params, &topics))
+/// `--view ADDR`: the Foxglove bridge, serving on that address.
+fn viewer(address: &str) -> Result<View> {
+    graspflow_foxglove_bridge::parse_address(address).map_err(|err| anyhow::anyhow!("--view: {err}"))?;
+    Ok(View {
+        program: graspflow_foxglove_bridge::node::PROGRAM.name.to_string(),
+        address: address.to_string(),
+    })
+}
+
+/// Launch's builder of the pipeline `file` names: a file, or one built into the binary.
+pub fn builder(file: &Path, overrides: &[String]) -> Result<GraphBuilder> {
+    let catalog = crate::programs::catalog();
+    Ok(match crate::builtin::instead_of(file)? {
+        Some(builtin) => GraphBuilder::from_text(&builtin.label(), builtin.text, overrides, &catalog)?,
+        None => GraphBuilder::from_file(file, overrides, &catalog)?,
+    })
 }
 
 fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {

@@ -20,21 +20,21 @@ macro_rules! program {
 
 pub const PROGRAMS: &[Program] = &[
     program!(graspflow_echo::PROGRAM, graspflow_echo::run),
-    program!(graspflow_testkit::COUNTER, graspflow_testkit::run_counter),
-    program!(graspflow_testkit::SINK, graspflow_testkit::run_sink),
-    program!(graspflow_sim::node::PROGRAM, graspflow_sim::node::run),
+    program!(graspflow_counter::PROGRAM, graspflow_counter::run),
+    program!(graspflow_sink::PROGRAM, graspflow_sink::run),
+    program!(graspflow_pepper_sim::PROGRAM, graspflow_pepper_sim::run),
     program!(graspflow_camera::node::PROGRAM, graspflow_camera::node::run),
-    program!(graspflow_detector::node::PROGRAM, graspflow_detector::node::run),
-    program!(graspflow_selector::node::PROGRAM, graspflow_selector::node::run),
+    program!(graspflow_marker_detector::PROGRAM, graspflow_marker_detector::run),
+    program!(graspflow_arm_selector::node::PROGRAM, graspflow_arm_selector::node::run),
     program!(graspflow_gaze::node::PROGRAM, graspflow_gaze::node::run),
-    program!(graspflow_generator::node::PROGRAM, graspflow_generator::node::run),
+    program!(graspflow_trajectory_generator::node::PROGRAM, graspflow_trajectory_generator::node::run),
     program!(graspflow_executor::node::PROGRAM, graspflow_executor::node::run),
-    program!(graspflow_executor::naoqi_node::PROGRAM, graspflow_executor::naoqi_node::run),
+    program!(graspflow_naoqi_joint_states::PROGRAM, graspflow_naoqi_joint_states::run),
     program!(graspflow_trials::node::PROGRAM, graspflow_trials::node::run),
     program!(graspflow_recorder::PROGRAM, graspflow_recorder::run),
-    program!(graspflow_visualizer::state_node::PROGRAM, graspflow_visualizer::state_node::run),
-    program!(graspflow_visualizer::markers_node::PROGRAM, graspflow_visualizer::markers_node::run),
-    program!(graspflow_foxglove::node::PROGRAM, graspflow_foxglove::node::run),
+    program!(graspflow_robot_state_publisher::PROGRAM, graspflow_robot_state_publisher::run),
+    program!(graspflow_grasp_markers::PROGRAM, graspflow_grasp_markers::run),
+    program!(graspflow_foxglove_bridge::node::PROGRAM, graspflow_foxglove_bridge::node::run),
 ];
 
 pub fn find(name: &str) -> Option<&'static Program> {

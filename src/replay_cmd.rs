@@ -2,13 +2,12 @@
 //! `--keep` or `--replace` it says which nodes the recording can stand in for and proposes the
 //! command. The replay runs under a prefix of its own, so it can run beside the live graph.
 
-use crate::record_cmds::{max_payloads, metadata, wait_for_rendezvous};
+use crate::record_cmds::{provenance, wait_for_rendezvous};
 use crate::running::Found;
-use anyhow::{bail, Context as _, Result};
-use graspflow_launch::{Executable, Graph, GraphNode, RunOptions};
-use graspflow_recording::{Pace, Recording, RecordingWriter, ReplayTopic};
-use graspflow_sdk::Trigger;
-use graspflow_transport::TopicConfig;
+use anyhow::{bail, Result};
+use graspflow_launch::replay::{Replay, ReplayedTopic, StandIn};
+use graspflow_launch::{BuildError, LaunchError, LaunchPlan, RunSettings, RunSummary};
+use graspflow_recording::{Pace, Recording, RecordingWriter, ReplayOutcome, ReplayTopic};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -76,7 +75,14 @@ pub struct ReplayArgs {
 impl ReplayArgs {
     pub fn run(self) -> Result<()> {
         let pace = self.pace()?;
-        replay(&self, pace)
+        graspflow_sdk::logging::init(Some("replay"));
+        let recording = Recording::open(&self.recording)?;
+        for damage in &recording.damage {
+            eprintln!("warning: {}: {damage}", self.recording.display());
+        }
+        let plan = self.plan(&recording)?;
+        let (outcome, run_dir) = self.send(&plan, &recording, pace)?;
+        report(&self, &recording, &plan, &outcome, &run_dir)
     }
 
     fn pace(&self) -> Result<Pace> {
@@ -92,187 +98,139 @@ impl ReplayArgs {
             (false, false) => Pace::Recorded { speed: self.speed },
         })
     }
-}
 
-/// The nodes of `graph` that can run on `recording` alone (every input they subscribe to is
-/// recorded; inputs declared `external` may be missing, nothing in the graph publishes them),
-/// split into those whose outputs follow from their inputs (a lockstep replay reproduces them)
-/// and those that also publish on their own clock.
-fn replayable(graph: &Graph, recording: &Recording) -> (Vec<String>, Vec<String>) {
-    let recorded = |topic: &str| recording.channel_of(topic).is_some();
-    let external = |topic: &str| graph.topics.get(topic).is_some_and(|t| t.publisher.is_none());
-    let by_inputs = |node: &GraphNode| match &node.executable {
-        Executable::Builtin(name) => {
-            crate::programs::find(name).is_some_and(|p| p.info.trigger == Trigger::Inputs)
+    fn stand_in(&self) -> Result<StandIn> {
+        Ok(match (self.replace.is_empty(), self.keep.is_empty()) {
+            (false, true) => StandIn::Replace(self.replace.clone()),
+            (true, false) => StandIn::Keep(self.keep.clone()),
+            (true, true) => StandIn::Unsaid,
+            (false, false) => bail!("--replace and --keep exclude each other"),
+        })
+    }
+
+    /// The replay's graph, from launch; without --keep or --replace, the proposal instead.
+    fn plan(&self, recording: &Recording) -> Result<Plan> {
+        let replay = Replay {
+            recorded: recording.channels.values().map(|c| c.topic.clone()).collect(),
+            stand_in: self.stand_in()?,
+            shadow: self.shadow.clone(),
+            topics: self.topics.clone(),
+        };
+        let built = crate::pipeline_cmds::builder(&self.pipeline, &self.overrides)?.replay(replay).build();
+        let mut launch = match built {
+            Err(BuildError::NoStandIn { file, reactive, clocked }) => {
+                bail!("{}", self.proposal(&file, &reactive, &clocked))
+            }
+            built => built?,
+        };
+        let topics = launch.replay.take().unwrap_or_default();
+        Ok(Plan {
+            inputs: topics.inputs.into_iter().map(replay_topic).collect(),
+            outputs: topics.outputs.into_iter().map(replay_topic).collect(),
+            shadow_pairs: topics.shadow_pairs,
+            launch,
+        })
+    }
+
+    /// What to say when the command names neither `--keep` nor `--replace`.
+    fn proposal(&self, file: &Path, reactive: &[String], clocked: &[String]) -> String {
+        let mut text = String::from(
+            "say which nodes the recording stands in for: --keep NODE,... or --replace NODE,...",
+        );
+        let recording = self.recording.display();
+        if reactive.is_empty() {
+            let _ = write!(
+                text,
+                "\nno node of {} that reacts to its inputs only has every input in {recording}",
+                file.display()
+            );
+        } else {
+            let _ = write!(
+                text,
+                "\nnodes whose every input {recording} holds and whose outputs follow from their inputs: {}\n  \
+                 graspflow replay {recording} --pipeline {} --keep {} --lockstep --check",
+                reactive.join(", "),
+                self.pipeline.display(),
+                reactive.join(",")
+            );
         }
-        Executable::Path(_) => false,
-    };
-    let fed = |node: &&GraphNode| {
-        !node.inputs.is_empty()
-            && node.inputs.values().all(|port| recorded(&port.topic) || external(&port.topic))
-    };
-    let (reactive, clocked): (Vec<&GraphNode>, Vec<&GraphNode>) =
-        graph.nodes.iter().filter(fed).partition(|n| by_inputs(n));
-    let ids = |nodes: Vec<&GraphNode>| nodes.into_iter().map(|n| n.id.clone()).collect();
-    (ids(reactive), ids(clocked))
+        if !clocked.is_empty() {
+            let _ = write!(
+                text,
+                "\nalso fed by it, but publishing on their own clock too (a replay runs them; --check cannot expect \
+                 the recorded outputs): {}",
+                clocked.join(", ")
+            );
+        }
+        text
+    }
+
+    /// Runs the replay's graph while the recording is sent into it; what came back, and where
+    /// the node logs are.
+    fn send(&self, plan: &Plan, recording: &Recording, pace: Pace) -> Result<(ReplayOutcome, PathBuf)> {
+        let graph = &plan.launch.graph;
+        let names = |topics: &[ReplayTopic]| topics.iter().map(|t| t.topic.name.clone()).collect::<Vec<_>>();
+        eprintln!(
+            "replaying {} into {:?} (nodes {:?}); inputs {:?}, outputs {:?}",
+            self.recording.display(),
+            graph.name,
+            graph.nodes.iter().map(|n| &n.id).collect::<Vec<_>>(),
+            names(&plan.inputs),
+            names(&plan.outputs)
+        );
+        let stop = Arc::new(AtomicBool::new(false));
+        let settings = RunSettings::new(std::env::current_exe()?, self.run_dir.clone());
+        let supervisor = supervise(plan.launch.clone(), settings, Arc::clone(&stop));
+        let bus = Found::of_graph(graph).bus("replay");
+        wait_for_rendezvous(&bus, &stop);
+        let outcome = graspflow_recording::replay(
+            &bus,
+            recording,
+            &plan.inputs,
+            &plan.outputs,
+            pace,
+            self.check,
+            &stop,
+        );
+        stop.store(true, Ordering::Relaxed);
+        drop(bus);
+        let summary = supervisor.join().map_err(|_| anyhow::anyhow!("the supervisor thread panicked"))??;
+        Ok((outcome?, summary.run_dir))
+    }
 }
 
-/// What to say when the command names neither `--keep` nor `--replace`.
-fn proposal(args: &ReplayArgs, graph: &Graph, recording: &Recording) -> String {
-    let (reactive, clocked) = replayable(graph, recording);
-    let mut text =
-        String::from("say which nodes the recording stands in for: --keep NODE,... or --replace NODE,...");
-    let file = args.recording.display();
-    if reactive.is_empty() {
-        let _ = write!(
-            text,
-            "\nno node of {} that reacts to its inputs only has every input in {file}",
-            graph.file.display()
-        );
-    } else {
-        let _ = write!(
-            text,
-            "\nnodes whose every input {file} holds and whose outputs follow from their inputs: {}\n  \
-             graspflow replay {file} --pipeline {} --keep {} --lockstep --check",
-            reactive.join(", "),
-            args.pipeline.display(),
-            reactive.join(",")
-        );
-    }
-    if !clocked.is_empty() {
-        let _ = write!(
-            text,
-            "\nalso fed by it, but publishing on their own clock too (a replay runs them; --check cannot expect \
-             the recorded outputs): {}",
-            clocked.join(", ")
-        );
-    }
-    text
-}
-
-/// Which nodes run and which topics the recording feeds and the replay collects.
+/// The replay's graph and what the recording feeds it and it gives back.
 struct Plan {
-    graph: Graph,
+    launch: LaunchPlan,
     inputs: Vec<ReplayTopic>,
     outputs: Vec<ReplayTopic>,
     /// With `--shadow`: each kept output topic and its shadow's.
     shadow_pairs: Vec<(String, String)>,
 }
 
-/// The replay's graph runs apart from any live one: its own name, prefix and rendezvous, and no
-/// link to other hosts.
-fn apart(mut graph: Graph) -> Result<Graph> {
-    graph.name = format!("{}-replay", graph.name);
-    graph.bus.prefix = format!("{}-replay-{}", graph.bus.prefix, std::process::id());
-    graph.bus.zenoh.listen = vec![graspflow_launch::free_local_endpoint()?];
-    graph.bus.zenoh.connect.clear();
-    Ok(graph)
+fn replay_topic(topic: ReplayedTopic) -> ReplayTopic {
+    ReplayTopic { topic: topic.config, info: topic.info, beside: topic.beside }
 }
 
-fn plan(args: &ReplayArgs, recording: &Recording) -> Result<Plan> {
-    let mut graph = apart(crate::builtin::load(&args.pipeline, &args.overrides)?)?;
-    let ids: BTreeSet<String> = graph.nodes.iter().map(|n| n.id.clone()).collect();
-    for id in args.replace.iter().chain(&args.keep) {
-        if !ids.contains(id) {
-            bail!("node {id:?} is not in pipeline {}; its nodes: {ids:?}", args.pipeline.display());
-        }
-    }
-    let replaced: BTreeSet<String> = match (args.replace.is_empty(), args.keep.is_empty()) {
-        (false, true) => args.replace.iter().cloned().collect(),
-        (true, false) => ids.iter().filter(|id| !args.keep.contains(id)).cloned().collect(),
-        (true, true) => bail!("{}", proposal(args, &graph, recording)),
-        (false, false) => bail!("--replace and --keep exclude each other"),
-    };
-    graph.nodes.retain(|n| !replaced.contains(&n.id));
-    for topic in graph.topics.values_mut() {
-        topic.subscribers.retain(|s| !replaced.contains(s));
-    }
-    let overrides = crate::shadow::parse(&args.shadow, &graph)?;
-    let shadow_pairs =
-        if args.shadow.is_empty() { Vec::new() } else { crate::shadow::add_copies(&mut graph, &overrides) };
-    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
-    let payloads = max_payloads(&graph);
-    for (name, topic) in &mut graph.topics {
-        let fed = topic.publisher.as_ref().is_none_or(|p| replaced.contains(p));
-        let wanted = args.topics.is_empty() || args.topics.contains(name);
-        let info = graspflow_schemas::type_info(&topic.msg_type)
-            .with_context(|| format!("topic {name}: unknown type {}", topic.msg_type))?;
-        let mut config = TopicConfig::new(name.clone(), topic.backend);
-        if let Some(max) = payloads.get(name) {
-            config.max_payload_bytes = *max;
-        }
-        let mut entry = ReplayTopic::new(config, info);
-        entry.beside = shadow_pairs.iter().find(|(_, shadow)| shadow == name).map(|(kept, _)| kept.clone());
-        if fed && wanted && !topic.subscribers.is_empty() && recording.channel_of(name).is_some() {
-            topic.publisher = None;
-            inputs.push(entry);
-        } else if !fed {
-            outputs.push(entry);
-        }
-    }
-    if inputs.is_empty() {
-        bail!(
-            "the recording holds none of the topics the kept nodes subscribe to (its topics: {:?})",
-            recording.channels.values().map(|c| &c.topic).collect::<Vec<_>>()
-        );
-    }
-    Ok(Plan { graph, inputs, outputs, shadow_pairs })
-}
-
-fn replay(args: &ReplayArgs, pace: Pace) -> Result<()> {
-    graspflow_sdk::logging::init(Some("replay"));
-    let recording = Recording::open(&args.recording)?;
-    for damage in &recording.damage {
-        eprintln!("warning: {}: {damage}", args.recording.display());
-    }
-    let plan = plan(args, &recording)?;
-    let found = Found::of_graph(&plan.graph);
-    let names = |topics: &[ReplayTopic]| topics.iter().map(|t| t.topic.name.clone()).collect::<Vec<_>>();
-    eprintln!(
-        "replaying {} into {:?} (nodes {:?}); inputs {:?}, outputs {:?}",
-        args.recording.display(),
-        plan.graph.name,
-        plan.graph.nodes.iter().map(|n| &n.id).collect::<Vec<_>>(),
-        names(&plan.inputs),
-        names(&plan.outputs)
-    );
-    let stop = Arc::new(AtomicBool::new(false));
-    let options = RunOptions {
-        graspflow: std::env::current_exe()?,
-        run_dir: args.run_dir.join(format!("{}-{}", plan.graph.name, std::process::id())),
-        duration: None,
-        host: None,
-        grace: Duration::from_secs(5),
-        linger: Duration::from_secs(1),
-        overrides: args.overrides.clone(),
-        registry: graspflow_launch::registry_dir(),
-    };
-    let graph = plan.graph.clone();
-    let supervisor = {
-        let stop = Arc::clone(&stop);
-        std::thread::spawn(move || {
-            let summary = graspflow_launch::run_until(&graph, &options, Arc::clone(&stop));
-            // A graph that ended (or never started) ends the replay too.
-            stop.store(true, Ordering::Relaxed);
-            summary
-        })
-    };
-    let bus = found.bus("replay");
-    wait_for_rendezvous(&bus, &stop);
-    let outcome =
-        graspflow_recording::replay(&bus, &recording, &plan.inputs, &plan.outputs, pace, args.check, &stop);
-    stop.store(true, Ordering::Relaxed);
-    drop(bus);
-    let summary = supervisor.join().map_err(|_| anyhow::anyhow!("the supervisor thread panicked"))??;
-    let outcome = outcome?;
-    report(args, &recording, &plan, &outcome, &summary.run_dir)
+/// The graph's run, on a thread of its own; a graph that ended (or never started) ends the
+/// replay too.
+fn supervise(
+    launch: LaunchPlan,
+    settings: RunSettings,
+    stop: Arc<AtomicBool>,
+) -> std::thread::JoinHandle<Result<RunSummary, LaunchError>> {
+    std::thread::spawn(move || {
+        let summary = launch.run_until(&settings, Arc::clone(&stop));
+        stop.store(true, Ordering::Relaxed);
+        summary
+    })
 }
 
 fn report(
     args: &ReplayArgs,
     recording: &Recording,
     plan: &Plan,
-    outcome: &graspflow_recording::ReplayOutcome,
+    outcome: &ReplayOutcome,
     run_dir: &Path,
 ) -> Result<()> {
     println!(
@@ -292,15 +250,7 @@ fn report(
         "outputs": outcome.outputs.len(),
         "timeouts": outcome.timeouts.len(),
     });
-    if !plan.shadow_pairs.is_empty() {
-        let diffs = crate::shadow::compare(
-            &outcome.outputs,
-            &plan.shadow_pairs,
-            &graspflow_robot::Pepper::load_default()?,
-        );
-        print!("{}", crate::shadow::render(&diffs, &args.shadow));
-        summary["shadow"] = crate::shadow::to_json(&diffs);
-    }
+    compare_shadow(args, plan, outcome, &mut summary)?;
     let differences = if args.check { check(args, recording, plan, outcome, &mut summary)? } else { 0 };
     if args.json {
         println!("{summary}");
@@ -311,10 +261,29 @@ fn report(
     Ok(())
 }
 
+/// With `--shadow`: how the shadow's outputs differ from the kept nodes', printed and into the
+/// summary.
+fn compare_shadow(
+    args: &ReplayArgs,
+    plan: &Plan,
+    outcome: &ReplayOutcome,
+    summary: &mut serde_json::Value,
+) -> Result<()> {
+    if plan.shadow_pairs.is_empty() {
+        return Ok(());
+    }
+    let pepper = graspflow_robot::Pepper::load_default()?;
+    let diffs = crate::shadow::compare(&outcome.outputs, &plan.shadow_pairs, &pepper);
+    print!("{}", crate::shadow::render(&diffs, &args.shadow));
+    summary["shadow"] = crate::shadow::to_json(&diffs);
+    Ok(())
+}
+
 /// The replayed outputs into an MCAP file; beside a shadow, the kept nodes' under
 /// [`crate::shadow::KEPT_PREFIX`], so the two sets open side by side.
-fn write_outputs(out: &Path, plan: &Plan, outcome: &graspflow_recording::ReplayOutcome) -> Result<()> {
-    let mut writer = RecordingWriter::create(out, &metadata(&plan.graph), Duration::MAX)?;
+fn write_outputs(out: &Path, plan: &Plan, outcome: &ReplayOutcome) -> Result<()> {
+    let metadata = provenance().metadata(&plan.launch.graph);
+    let mut writer = RecordingWriter::create(out, &metadata, Duration::MAX)?;
     let kept: BTreeSet<&str> = plan.shadow_pairs.iter().map(|(kept, _)| kept.as_str()).collect();
     for m in &outcome.outputs {
         let topic = if kept.contains(m.topic.as_str()) {
@@ -332,7 +301,7 @@ fn check(
     args: &ReplayArgs,
     recording: &Recording,
     plan: &Plan,
-    outcome: &graspflow_recording::ReplayOutcome,
+    outcome: &ReplayOutcome,
     summary: &mut serde_json::Value,
 ) -> Result<usize> {
     let expected = match &args.against {

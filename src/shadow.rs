@@ -1,100 +1,18 @@
-//! `graspflow replay --shadow NODE.PARAM=VALUE[,...]`: a second copy of the kept nodes, with the
-//! overrides, on the same recorded inputs beside the first, and how their outputs differ. The
-//! copies publish under [`SHADOW_PREFIX`] and read each other's outputs where the kept nodes read
-//! theirs, so a shadow generator follows the shadow selector's choices; both copies take the same
-//! recorded inputs. This is how a new model (`generator.model=...`) is judged on real data before it
-//! goes onto the robot.
+//! `graspflow replay --shadow NODE.PARAM=VALUE[,...]`: how the outputs of the shadow copy of the
+//! kept nodes (which launch adds, publishing under `/shadow`) differ from the kept nodes'. This is
+//! how a new model (`generator.model=...`) is judged on real data before it goes onto the robot.
 
-use anyhow::{bail, Context as _, Result};
-use graspflow_launch::{Executable, Graph};
 use graspflow_recording::{header_stamp_nanos, Replayed};
 use graspflow_robot::{Arm, Pepper, ToolPoint, ARM_JOINTS};
 use graspflow_schemas::graspflow_msgs::{ArmChoice, TrajectoryTiming};
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::Message;
 use graspflow_trials::percentile;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::HashMap;
 use std::fmt::Write as _;
 
-/// The shadow copies' topics: `/trajectory` becomes `/shadow/trajectory`.
-pub const SHADOW_PREFIX: &str = "/shadow";
 /// What `-o` files the kept nodes' outputs under when a shadow runs beside them.
 pub const KEPT_PREFIX: &str = "/kept";
-
-pub fn shadow_topic(topic: &str) -> String {
-    format!("{SHADOW_PREFIX}{topic}")
-}
-
-fn shadow_id(id: &str) -> String {
-    format!("{id}-shadow")
-}
-
-/// One `NODE.PARAM=VALUE` of `--shadow`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Override {
-    pub node: String,
-    pub param: String,
-    pub value: serde_json::Value,
-}
-
-/// Reads each `--shadow` item against the graph of kept nodes: the node must be kept, and a
-/// built-in program must declare the parameter.
-pub fn parse(texts: &[String], kept: &Graph) -> Result<Vec<Override>> {
-    texts.iter().map(|text| parse_one(text, kept)).collect()
-}
-
-fn parse_one(text: &str, kept: &Graph) -> Result<Override> {
-    let (node, param, value) = graspflow_launch::parse_override(text)
-        .with_context(|| format!("--shadow {text:?}: expected NODE.PARAM=VALUE"))?;
-    let ids: Vec<&str> = kept.nodes.iter().map(|n| n.id.as_str()).collect();
-    let Some(graph_node) = kept.nodes.iter().find(|n| n.id == node) else {
-        bail!("--shadow {text:?}: node {node:?} is not kept, so it has no shadow; the kept nodes: {ids:?}");
-    };
-    if let Executable::Builtin(program) = &graph_node.executable {
-        let info = crate::programs::find(program).map(|p| p.info);
-        if let Some(info) = info.filter(|info| info.param(param).is_none()) {
-            bail!(
-                "--shadow {text:?}: program {program} (node {node:?}) declares no parameter {param:?}; it takes: {:?}",
-                info.param_names()
-            );
-        }
-    }
-    Ok(Override { node: node.into(), param: param.into(), value })
-}
-
-/// Adds a copy of every node of `graph` (the kept ones) with `overrides` applied; returns each
-/// kept output topic with its shadow's.
-pub fn add_copies(graph: &mut Graph, overrides: &[Override]) -> Vec<(String, String)> {
-    let outputs: BTreeSet<String> =
-        graph.nodes.iter().flat_map(|n| n.outputs.values().map(|p| p.topic.clone())).collect();
-    let renamed = |topic: &str| if outputs.contains(topic) { shadow_topic(topic) } else { topic.to_string() };
-    let mut copies = Vec::new();
-    for node in &graph.nodes {
-        let mut copy = node.clone();
-        copy.id = shadow_id(&node.id);
-        copy.inputs.values_mut().chain(copy.outputs.values_mut()).for_each(|p| p.topic = renamed(&p.topic));
-        for o in overrides.iter().filter(|o| o.node == node.id) {
-            copy.params.insert(o.param.clone(), o.value.clone());
-        }
-        copies.push(copy);
-    }
-    let mut added = BTreeMap::new();
-    for (name, topic) in &mut graph.topics {
-        let shadows: Vec<String> = topic.subscribers.iter().map(|s| shadow_id(s)).collect();
-        if outputs.contains(name) {
-            let mut copy = topic.clone();
-            copy.name = shadow_topic(name);
-            copy.publisher = topic.publisher.as_deref().map(shadow_id);
-            copy.subscribers = shadows;
-            added.insert(copy.name.clone(), copy);
-        } else {
-            topic.subscribers.extend(shadows);
-        }
-    }
-    graph.topics.extend(added);
-    graph.nodes.extend(copies);
-    outputs.into_iter().map(|t| (t.clone(), shadow_topic(&t))).collect()
-}
 
 /// How the shadow's outputs on one topic differ from the kept nodes'.
 #[derive(Clone, Debug, Default, PartialEq)]

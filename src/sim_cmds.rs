@@ -1,6 +1,6 @@
 //! `graspflow sim`: look at the simulated world without running a graph.
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{bail, Result};
 use graspflow_robot::Pepper;
 use graspflow_sim::camera::Intrinsics;
 use graspflow_sim::demonstrator::{views_per_position, Demonstrator, DemonstratorConfig};
@@ -111,13 +111,7 @@ fn snapshot(cube: &CubeArgs, head: (f64, f64), noise_std: f64, seed: u64, out: &
 }
 
 fn write_png(frame: &Frame, out: &Path) -> Result<()> {
-    let file = std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), frame.width, frame.height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().with_context(|| format!("cannot write {}", out.display()))?;
-    writer.write_image_data(&frame.rgb).with_context(|| format!("cannot write {}", out.display()))?;
-    Ok(())
+    Ok(graspflow_figures::png::write_rgb(out, frame.width, frame.height, &frame.rgb)?)
 }
 
 /// The scripted demonstrator's plan for the 24 marked positions, one line each.

@@ -1,14 +1,13 @@
 //! `graspflow trace FILE.mcap`: the hop trace a recording holds (`/graspflow/trace`), as the
 //! per-stage table `run` prints, and as a waterfall PNG.
 
-use crate::learn::plots::{save_png, text, Area};
 use anyhow::{bail, Context as _, Result};
+use graspflow_figures::waterfall::{self, Row, RowKind};
 use graspflow_launch::trace::{Stage, StageKind, StageTable, DEFAULT_END_TOPIC};
 use graspflow_recording::Recording;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
 use graspflow_schemas::Message;
 use graspflow_transport::trace::TRACE_TOPIC;
-use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Per stage of the frames' way to a trajectory, p50 and p99, from a recording's hop trace.
@@ -45,7 +44,9 @@ impl TraceArgs {
             println!("{}", table.to_json());
         }
         if let Some(out) = &self.output {
-            save_png(out, (1000, 90 + 34 * table.stages.len() as u32), |area| waterfall(area, &table))?;
+            let caption =
+                format!("hop trace: {} frames to {} (bar p50, line p99)", table.frames, table.end_topic);
+            waterfall::write(out, &caption, &rows(&table))?;
             println!("wrote {}", out.display());
         }
         Ok(())
@@ -101,53 +102,20 @@ fn starts_ms(table: &StageTable) -> Vec<f64> {
         .collect()
 }
 
-fn color(stage: &Stage) -> RGBColor {
-    match stage.kind {
-        StageKind::Node => RGBColor(46, 125, 50),
-        StageKind::Hop => RGBColor(21, 101, 192),
-        StageKind::Total => RGBColor(120, 120, 120),
-    }
-}
-
-/// One row per stage: a bar over its p50, a thin line on to its p99.
-fn waterfall(area: &Area, table: &StageTable) -> Result<()> {
-    let starts = starts_ms(table);
-    let reach = |i: usize| starts[i] + table.stages[i].quantile_ms(0.99);
-    let right = (0..table.stages.len()).map(reach).fold(0.1, f64::max) * 1.05;
-    let rows = table.stages.len() as i32;
-    let caption = format!("hop trace: {} frames to {} (bar p50, line p99)", table.frames, table.end_topic);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, text(20))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(300)
-        // A discrete range of plotters holds both ends: 0..rows - 1 is `rows` segments.
-        .build_cartesian_2d(0.0..right, (0..(rows - 1).max(1)).into_segmented())?;
-    chart
-        .configure_mesh()
-        .disable_y_mesh()
-        .y_labels(table.stages.len())
-        .y_label_formatter(&|row| label(table, row))
-        .x_desc("ms after the source published the frame")
-        .label_style(text(14))
-        .draw()?;
-    for (i, stage) in table.stages.iter().enumerate() {
-        // Rows from the top: stage 0 is drawn in the highest segment.
-        let (row, start) = (rows - 1 - i as i32, starts[i]);
-        let width = stage.quantile_ms(0.5).max(right * 0.002);
-        let bar = [(start, SegmentValue::Exact(row)), (start + width, SegmentValue::Exact(row + 1))];
-        chart.draw_series(std::iter::once(Rectangle::new(bar, color(stage).filled())))?;
-        let line = vec![(start, SegmentValue::CenterOf(row)), (reach(i), SegmentValue::CenterOf(row))];
-        chart.draw_series(std::iter::once(PathElement::new(line, BLACK.stroke_width(2))))?;
-    }
-    Ok(())
-}
-
-fn label(table: &StageTable, row: &SegmentValue<i32>) -> String {
-    let SegmentValue::CenterOf(row) = row else { return String::new() };
-    let index = table.stages.len() as i32 - 1 - row;
-    let Some(stage) = usize::try_from(index).ok().and_then(|i| table.stages.get(i)) else {
-        return String::new();
+/// The table's stages as the waterfall's rows, each labelled with its p50 and p99.
+fn rows(table: &StageTable) -> Vec<Row> {
+    let kind = |stage: &Stage| match stage.kind {
+        StageKind::Node => RowKind::Node,
+        StageKind::Hop => RowKind::Hop,
+        StageKind::Total => RowKind::Total,
     };
-    format!("{}  {:.3} / {:.3} ms", stage.name, stage.quantile_ms(0.5), stage.quantile_ms(0.99))
+    let starts = starts_ms(table);
+    let row = |(stage, start_ms): (&Stage, f64)| Row {
+        label: format!("{}  {:.3} / {:.3} ms", stage.name, stage.quantile_ms(0.5), stage.quantile_ms(0.99)),
+        kind: kind(stage),
+        start_ms,
+        p50_ms: stage.quantile_ms(0.5),
+        p99_ms: stage.quantile_ms(0.99),
+    };
+    table.stages.iter().zip(starts).map(row).collect()
 }

@@ -47,22 +47,22 @@ pub fn isolated_grasp_sim(dir: &Path, prefix: &str) -> PathBuf {
 /// Every built-in program, as `graspflow nodes` lists them.
 pub fn catalog() -> Vec<graspflow_sdk::ProgramInfo> {
     vec![
-        graspflow_sim::node::PROGRAM,
+        graspflow_pepper_sim::PROGRAM,
         graspflow_camera::node::PROGRAM,
-        graspflow_detector::node::PROGRAM,
+        graspflow_marker_detector::PROGRAM,
         graspflow_gaze::node::PROGRAM,
-        graspflow_selector::node::PROGRAM,
-        graspflow_generator::node::PROGRAM,
+        graspflow_arm_selector::node::PROGRAM,
+        graspflow_trajectory_generator::node::PROGRAM,
         graspflow_executor::node::PROGRAM,
-        graspflow_executor::naoqi_node::PROGRAM,
+        graspflow_naoqi_joint_states::PROGRAM,
         graspflow_trials::node::PROGRAM,
         graspflow_recorder::PROGRAM,
-        graspflow_visualizer::state_node::PROGRAM,
-        graspflow_visualizer::markers_node::PROGRAM,
-        graspflow_foxglove::node::PROGRAM,
+        graspflow_robot_state_publisher::PROGRAM,
+        graspflow_grasp_markers::PROGRAM,
+        graspflow_foxglove_bridge::node::PROGRAM,
         graspflow_echo::PROGRAM,
-        graspflow_testkit::COUNTER,
-        graspflow_testkit::SINK,
+        graspflow_counter::PROGRAM,
+        graspflow_sink::PROGRAM,
     ]
 }
 

@@ -20,37 +20,18 @@
 //! learn which topics have readers and answerers.
 
 use crate::graph::Graph;
+use crate::latches::latched_here;
+use crate::session::{session_id, HOSTS_TOPIC, LATCH_ID, LAUNCHER_ID};
 use graspflow_transport::trace::TRACE_TOPIC;
 use graspflow_transport::{latch_key, Backend};
 use serde_json::{json, Value};
 use std::collections::BTreeSet;
 
-/// The id the launcher's own sessions (its word to other hosts, the trace collector) take.
-pub const LAUNCHER_ID: &str = "graspflow-launch";
-
-/// The zenoh id (hex, 16 digits) of `node`'s `start`-th process on `host`: a hash, so the rules
-/// can name it before the process exists, and another on each restart (a killed process's session
-/// lingers in the router until its lease ends).
-pub fn session_id(prefix: &str, host: &str, node: &str, start: u32) -> String {
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in format!("{prefix}\u{0}{host}\u{0}{node}\u{0}{start}").bytes() {
-        hash = (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{:016x}", hash | 1 << 63)
-}
-
-/// The zenoh id of the launcher's own session `id` ([`LAUNCHER_ID`], the latch's) on `host`, when
-/// the graph runs under access control, which names it; `None` otherwise (any id will do).
-pub fn launcher_session_id(graph: &Graph, host: Option<&str>, id: &str) -> Option<String> {
-    let host = host.filter(|_| graph.bus.zenoh.tls.is_some())?;
-    Some(session_id(&graph.bus.prefix, host, id, 0))
-}
-
 /// The `access_control` section of `host`'s router.
 pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
     let mut acl = Acl { graph, rules: Vec::new(), subjects: Vec::new(), policies: Vec::new() };
     acl.everyone();
-    let latched = crate::latches::latched_here(graph, Some(host));
+    let latched = latched_here(graph, Some(host));
     for node in graph.nodes.iter().filter(|n| n.host.as_deref() == Some(host)) {
         let ids = (0..=node.restart.max_restarts).map(|k| session_id(&graph.bus.prefix, host, &node.id, k));
         let id = format!("node-{}", node.id);
@@ -60,11 +41,11 @@ pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
         acl.asks(&id, reads_latched.map(|t| latch_key(&acl.key(t))).collect());
     }
     if !latched.is_empty() {
-        let latch = session_id(&graph.bus.prefix, host, crate::latches::LATCH_ID, 0);
+        let latch = session_id(&graph.bus.prefix, host, LATCH_ID, 0);
         acl.latch(latch, latched.iter().map(|t| acl.key(t)).collect());
     }
     let launcher = vec![session_id(&graph.bus.prefix, host, LAUNCHER_ID, 0)];
-    let hosts_topic = BTreeSet::from([acl.key(crate::hosts::HOSTS_TOPIC)]);
+    let hosts_topic = BTreeSet::from([acl.key(HOSTS_TOPIC)]);
     acl.grant(
         json!({"id": "launcher", "zids": launcher, "link_protocols": ["tcp"]}),
         hosts_topic.clone(),
@@ -76,7 +57,7 @@ pub fn rules(graph: &Graph, host: &str, operator: Option<&str>) -> Value {
             graph.nodes.iter().filter(|n| n.host.as_deref() == Some(other)).map(|n| n.id.as_str()).collect();
         let (mut publishes, mut reads) = (acl.published_by(&ids), acl.read_by(&ids));
         publishes.extend(hosts_topic.iter().cloned());
-        reads.extend([acl.key(crate::hosts::HOSTS_TOPIC), acl.key(TRACE_TOPIC)]);
+        reads.extend([acl.key(HOSTS_TOPIC), acl.key(TRACE_TOPIC)]);
         acl.grant(
             json!({"id": format!("host-{other}"), "cert_common_names": [other], "link_protocols": ["quic"]}),
             publishes,

@@ -5,47 +5,14 @@
 //! [`TAP_ROOM`] taps (a recorder, a viewer, `topic echo`) beside the graph's own subscribers, and
 //! the topic is not latched (the latch is zenoh's).
 
+use crate::choices::TopicBackend;
 use crate::graph::{GraphNode, GraphTopic};
 use crate::raw::RawPipeline;
 use graspflow_transport::Backend;
-use schemars::JsonSchema;
-use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::fmt;
 
 /// Subscribers an auto topic's iceoryx2 service keeps free for taps.
 pub const TAP_ROOM: usize = 3;
-
-/// A topic's backend as a pipeline file gives it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum TopicBackend {
-    Zenoh,
-    Iceoryx2,
-    /// iceoryx2 where the graph allows it, else zenoh.
-    #[default]
-    Auto,
-}
-
-impl TopicBackend {
-    /// The backend ports get before the whole graph is known; `auto` is settled by [`resolve`].
-    pub fn provisional(self) -> Backend {
-        match self {
-            Self::Iceoryx2 => Backend::Iceoryx2,
-            Self::Zenoh | Self::Auto => Backend::Zenoh,
-        }
-    }
-}
-
-impl fmt::Display for TopicBackend {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Zenoh => "zenoh",
-            Self::Iceoryx2 => "iceoryx2",
-            Self::Auto => "auto",
-        })
-    }
-}
 
 /// Settles every `auto` topic and gives each port its topic's backend.
 pub(crate) fn resolve(raw: &RawPipeline, nodes: &mut [GraphNode], topics: &mut BTreeMap<String, GraphTopic>) {

@@ -1,7 +1,7 @@
 //! Stage two: the validated graph. Everything in it has been checked; the launcher and the
 //! `graph` command work from this, never from the raw file.
 
-use crate::raw::{OnExit, RestartPolicy};
+use crate::choices::{OnExit, RestartPolicy};
 use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_transport::{Backend, BusConfig};
 use std::collections::BTreeMap;
@@ -46,7 +46,8 @@ pub struct GraphNode {
     pub host: Option<String>,
     pub on_exit: OnExit,
     /// Started before the others, which wait until it says it is subscribed (`Context::ready`)
-    /// or [`crate::READY_PATIENCE`] passed: the recorder and viewer that `run` adds.
+    /// or the launcher's patience (`READY_PATIENCE`) ran out: the taps a launch adds (a recorder,
+    /// a viewer).
     pub starts_first: bool,
 }
 

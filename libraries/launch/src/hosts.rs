@@ -6,12 +6,12 @@
 //! is compared with this one's over its first [`OFFSET_WORDS`] words, warning past
 //! [`CLOCK_WARN_MS`].
 
+use crate::registry::now_unix_nanos;
+use crate::session::{launcher_client, HOSTS_TOPIC};
 use graspflow_schemas::graspflow_msgs::{LauncherStatus, LAUNCHER_ENDED, LAUNCHER_RUNNING};
 use graspflow_transport::{Backend, Bus, BusConfig, Publisher, QueuePolicy, Subscriber, TopicConfig};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
-
-pub const HOSTS_TOPIC: &str = "/launch/hosts";
 
 /// How often a launcher says it is running.
 pub const SAY_EVERY: Duration = Duration::from_millis(250);
@@ -71,7 +71,7 @@ impl std::fmt::Debug for Hosts {
 impl Hosts {
     /// Joins through the run's rendezvous as `host`; `None` (logged) when it cannot.
     pub fn start(bus: &BusConfig, rendezvous: &[String], host: &str, pipeline: &str) -> Option<Self> {
-        let bus = Bus::new("graspflow-launch", crate::rendezvous::launcher_client(bus, rendezvous));
+        let bus = Bus::new("graspflow-launch", launcher_client(bus, rendezvous));
         let topic = TopicConfig::new(HOSTS_TOPIC, Backend::Zenoh);
         let joined =
             bus.publisher::<LauncherStatus>(&topic).map_err(|e| e.to_string()).and_then(|publisher| {
@@ -196,5 +196,5 @@ fn judge_clock(summary: &HostSummary) {
 }
 
 fn wall_nanos() -> i64 {
-    crate::registry::now_unix_nanos() as i64
+    now_unix_nanos() as i64
 }

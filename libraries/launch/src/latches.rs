@@ -3,12 +3,10 @@
 //! that starts or restarts later (an executor after a crash) takes the state it must obey (an
 //! e-stop engaged while it was down).
 
+use crate::error::LaunchError;
 use crate::graph::Graph;
-use crate::supervise::LaunchError;
+use crate::session::{launcher_client, launcher_session_id, LATCH_ID};
 use graspflow_transport::{Backend, Bus, BusConfig, Latch, TopicConfig};
-
-/// The launcher's session id under access control for its latches ([`crate::acl::session_id`]).
-pub const LATCH_ID: &str = "graspflow-latch";
 
 /// The latches of one launcher, on a session of their own.
 pub(crate) struct Latches {
@@ -37,8 +35,8 @@ pub(crate) fn hold(
     if topics.is_empty() {
         return Ok(None);
     }
-    let mut config = crate::rendezvous::launcher_client(bus, rendezvous);
-    config.zenoh.session_id = crate::acl::launcher_session_id(graph, host, LATCH_ID);
+    let mut config = launcher_client(bus, rendezvous);
+    config.zenoh.session_id = launcher_session_id(graph, host, LATCH_ID);
     let bus = Bus::new("graspflow-latch", config);
     let latches = topics
         .iter()

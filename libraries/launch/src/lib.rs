@@ -7,69 +7,45 @@
 //! have, unknown message types, two publishers of one topic, inputs nobody publishes (unless
 //! `external`), type mismatches between publisher and subscriber, and bad values (negative
 //! backoff, unknown backend, a queue of 0).
+//!
+//! [`GraphBuilder`] turns a pipeline and what a command asks of it (taps, a host, a replay) into
+//! the [`LaunchPlan`] that runs.
 
 pub mod acl;
 pub mod backend;
+mod builder;
 pub mod certs;
+mod choices;
 mod denials;
 mod diagnostic;
+mod error;
 mod graph;
 pub mod hosts;
 pub mod latches;
+mod load;
 mod overrides;
 mod process;
+pub mod provenance;
 pub mod raw;
 pub mod registry;
 mod rendezvous;
+pub mod replay;
+pub mod session;
+mod shadow;
 mod supervise;
+pub mod taps;
 pub mod trace;
 mod validate;
 
+pub use builder::{GraphBuilder, LaunchPlan, Links, RunSettings};
+pub use choices::{OnExit, RestartPolicy, TopicBackend};
 pub use diagnostic::{Diagnostic, PipelineError};
+pub use error::{BuildError, LaunchError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
-pub use overrides::parse as parse_override;
-pub use raw::{OnExit, RestartPolicy};
+pub use load::{load, load_text, parse};
 pub use registry::{registry_dir, RunningNode, RunningPipeline};
 pub use rendezvous::free_local_endpoint;
-pub use supervise::{run, run_until, LaunchError, NodeSummary, RunOptions, RunSummary, StopReason};
-
-use graspflow_sdk::ProgramInfo;
-
-/// How long the launcher waits for a `starts_first` node to say it is subscribed.
-pub const READY_PATIENCE: std::time::Duration = std::time::Duration::from_secs(10);
-use std::path::Path;
-
-/// Reads and validates a pipeline file, with `overrides` (`node.param=value`) applied.
-pub fn load(path: &Path, overrides: &[String], catalog: &[ProgramInfo]) -> Result<Graph, PipelineError> {
-    let text = std::fs::read_to_string(path).map_err(|err| PipelineError {
-        file: path.display().to_string(),
-        diagnostics: vec![Diagnostic { line: 0, column: 0, message: format!("cannot read: {err}") }],
-    })?;
-    load_text(path, &text, overrides, catalog)
-}
-
-/// Validates a pipeline given as text (one built into a binary, say); `path` names it in errors
-/// and its folder is where relative `path:` executables are looked for.
-pub fn load_text(
-    path: &Path,
-    text: &str,
-    overrides: &[String],
-    catalog: &[ProgramInfo],
-) -> Result<Graph, PipelineError> {
-    let file = path.display().to_string();
-    let fail = |diagnostics| PipelineError { file: file.clone(), diagnostics };
-    let mut raw = parse(text).map_err(|d| fail(vec![d]))?;
-    overrides::apply(&mut raw, overrides).map_err(fail)?;
-    validate::validate(&raw, path, catalog).map_err(fail)
-}
-
-/// Stage one alone: the file as written.
-pub fn parse(text: &str) -> Result<raw::RawPipeline, Diagnostic> {
-    serde_saphyr::from_str(text).map_err(|err| {
-        let (line, column) = err.location().map(|l| (l.line(), l.column())).unwrap_or((0, 0));
-        Diagnostic { line, column, message: err.without_snippet().to_string() }
-    })
-}
+pub use supervise::{NodeSummary, RunSummary, StopReason, READY_PATIENCE};
 
 /// The JSON schema of pipeline files, for editors.
 pub fn json_schema() -> String {

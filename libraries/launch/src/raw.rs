@@ -1,7 +1,7 @@
 //! Stage one: the pipeline file as written. Every name a validation error may point at keeps
 //! its line and column (`Spanned`); unknown keys are rejected by the parser itself.
 
-use crate::backend::TopicBackend;
+use crate::choices::{OnExit, RestartPolicy, TopicBackend};
 use graspflow_transport::BusConfig;
 use schemars::JsonSchema;
 use serde::Deserialize;
@@ -73,14 +73,6 @@ pub struct RawNode {
     pub on_exit: OnExit,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OnExit {
-    #[default]
-    Continue,
-    Shutdown,
-}
-
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPort {
@@ -115,13 +107,4 @@ pub struct RawRestart {
     /// Wait before the first restart, doubled for each further one (default 0.5 s).
     #[schemars(with = "Option<f64>")]
     pub backoff_secs: Option<Spanned<f64>>,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RestartPolicy {
-    #[default]
-    Never,
-    OnFailure,
-    Always,
 }

@@ -3,8 +3,8 @@
 //! the other hosts on the pipeline's `quic/` endpoints, presents the host's certificate, and
 //! enforces the access control [`crate::acl`] derives from the graph.
 
+use crate::error::LaunchError;
 use crate::graph::Graph;
-use crate::supervise::LaunchError;
 use graspflow_transport::{BusConfig, NodeLinks, ZenohConfig, ZenohMode, ZenohRouter, ZenohTls};
 
 /// Where a node peer listens for the other nodes of its host: loopback, a port of the system's
@@ -64,7 +64,7 @@ fn start_tls_router(graph: &Graph, tls: &ZenohTls, host: Option<&str>) -> Result
     if let Some(other) = zenoh.listen.iter().chain(&zenoh.connect).find(|e| !e.starts_with(SECURE_LINK)) {
         return Err(tls_error(format!("endpoint {other}: {}", secure_link_reason(other))));
     }
-    let identities = crate::certs::Identities::read(&tls.dir).map_err(tls_error)?;
+    let identities = crate::certs::Identities::read(&tls.dir).map_err(|err| tls_error(err.to_string()))?;
     if !identities.hosts.iter().any(|h| h == host) {
         return Err(tls_error(format!(
             "no certificate for host {host} (it has {})",
@@ -111,14 +111,4 @@ pub(crate) fn node_bus(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
     bus.zenoh.connect = rendezvous.to_vec();
     bus.zenoh.tls = None;
     bus
-}
-
-/// A launcher's own session (its word to other hosts, the trace collector): a client of its
-/// router that sends no hop trace.
-pub(crate) fn launcher_client(bus: &BusConfig, rendezvous: &[String]) -> BusConfig {
-    let mut config = bus.clone();
-    (config.zenoh.mode, config.zenoh.listen, config.zenoh.connect) =
-        (ZenohMode::Client, vec![], rendezvous.to_vec());
-    config.trace = false;
-    config
 }

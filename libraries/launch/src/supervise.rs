@@ -2,13 +2,16 @@
 //! their policy, and stops everything cleanly: SIGTERM to each node, SIGKILL after a grace
 //! period, then removal of the shared memory of any node that died without cleaning up.
 
+use crate::choices::{OnExit, RestartPolicy};
 use crate::denials::DenialWatch;
+use crate::error::LaunchError;
 use crate::graph::{Graph, GraphNode};
 use crate::hosts::{HostSummary, Hosts};
+use crate::latches::Latches;
 use crate::process::{spawn, NodeProcess};
-use crate::raw::{OnExit, RestartPolicy};
-use crate::registry::{now_unix_nanos, Registration, RegistryError, RunningNode, RunningPipeline};
-use crate::rendezvous::{node_bus, start_router};
+use crate::registry::{check_prefix_free, now_unix_nanos, Registration, RunningNode, RunningPipeline};
+use crate::rendezvous::{node_bus, start_router, Rendezvous};
+use crate::session::{launcher_session_id, session_id, LAUNCHER_ID};
 use crate::trace::TraceCollector;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
 use graspflow_sdk::NodeSpec;
@@ -23,11 +26,15 @@ use std::time::{Duration, Instant};
 
 const TICK: Duration = Duration::from_millis(20);
 
+/// How long the launcher waits for a `starts_first` node to say it is subscribed.
+pub const READY_PATIENCE: Duration = Duration::from_secs(10);
+
 /// After the nodes stopped, how long the launcher waits for a last trace batch that is late.
 const TRACE_QUIET: Duration = Duration::from_millis(300);
 
+/// How [`run_until`] runs a graph: the caller's run settings, with the plan's host and overrides.
 #[derive(Clone, Debug)]
-pub struct RunOptions {
+pub(crate) struct RunOptions {
     /// The executable that hosts the built-in programs (`graspflow node <program>`).
     pub graspflow: PathBuf,
     /// Where this run's specs and per-node logs go.
@@ -44,7 +51,7 @@ pub struct RunOptions {
     /// The overrides the graph was loaded with, kept in the registry so that `record` can load
     /// the same graph.
     pub overrides: Vec<String>,
-    /// The registry folder this run registers in ([`crate::registry_dir`]).
+    /// The registry folder this run registers in ([`crate::registry::registry_dir`]).
     pub registry: PathBuf,
 }
 
@@ -109,28 +116,6 @@ pub struct RunSummary {
     pub access_denials: Option<AccessDenials>,
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum LaunchError {
-    #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
-    #[error("starting node {id}: {source}")]
-    Spawn { id: String, source: std::io::Error },
-    #[error("no node of this pipeline runs on host {0:?}")]
-    NoNodes(String),
-    #[error("under --host {host} every node must name its host, and {nodes} name none: give them `host:`, or run without --host to start every node on this machine")]
-    Unassigned { host: String, nodes: String },
-    #[error("cannot install the signal handlers: {0}")]
-    Signals(std::io::Error),
-    #[error("bus.zenoh.tls (certificates in {dir}): {reason}")]
-    Tls { dir: String, reason: String },
-    #[error("latched topic {topic}: its latch did not start: {reason}")]
-    Latch { topic: String, reason: String },
-    #[error("the pipeline's zenoh rendezvous: {0}")]
-    Router(#[from] graspflow_transport::BackendStartError),
-    #[error(transparent)]
-    Registry(#[from] RegistryError),
-}
-
 struct Supervised<'g> {
     node: &'g GraphNode,
     spec: PathBuf,
@@ -147,33 +132,19 @@ struct Supervised<'g> {
     last_exit: Option<ExitStatus>,
 }
 
-/// Runs `graph` until its sources finish, the duration ends, a signal arrives, or a node fails.
-pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunSummary, LaunchError> {
-    run_until(graph, options, Arc::new(AtomicBool::new(false)))
-}
-
-/// [`run`], also stopping when `stop` is set (by the caller, or by SIGINT/SIGTERM).
-pub fn run_until(
+/// Runs `graph` until its sources finish, the duration ends, a signal arrives, a node fails, or
+/// `stop` is set (by the caller, or by SIGINT/SIGTERM).
+pub(crate) fn run_until(
     graph: &Graph,
     options: &RunOptions,
     stop: Arc<AtomicBool>,
 ) -> Result<RunSummary, LaunchError> {
     register_signals(&stop)?;
-    crate::registry::check_prefix_free(&options.registry, &graph.bus.prefix, options.host.as_deref())?;
+    check_prefix_free(&options.registry, &graph.bus.prefix, options.host.as_deref())?;
     let rendezvous = start_router(graph, options.host.as_deref())?;
     tracing::info!(endpoints = ?rendezvous.router.endpoints(), "zenoh rendezvous listening");
-    let local = &rendezvous.local;
-    let mut nodes = prepare(graph, options, local)?;
-    let mut registration = Registration::create(&options.registry, entry(graph, options, local))?;
-    let launcher_bus = node_bus(&graph.bus, local);
-    let mut trace = graph.bus.trace.then(|| TraceCollector::start(&launcher_bus, local)).flatten();
-    let mut hosts = options.host.as_deref().and_then(|host| {
-        let mut bus = launcher_bus.clone();
-        bus.zenoh.session_id = crate::acl::launcher_session_id(graph, Some(host), crate::acl::LAUNCHER_ID);
-        Hosts::start(&bus, local, host, &graph.name)
-    });
-    let _latches = crate::latches::hold(graph, options.host.as_deref(), &launcher_bus, local)?;
-    let mut denials = DenialWatch::new(graph.bus.zenoh.tls.is_some());
+    let mut nodes = prepare(graph, options, &rendezvous.local)?;
+    let mut beside = Beside::open(graph, options, rendezvous)?;
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
     for supervised in &mut nodes {
         start(supervised, options, width)?;
@@ -181,46 +152,99 @@ pub fn run_until(
             wait_ready(supervised, &options.run_dir);
         }
     }
-    let deadline = options.duration.map(|d| Instant::now() + d);
-    let reason = loop {
-        if let Some(reason) = tick(&mut nodes, options, width, &stop, deadline)? {
-            break reason;
-        }
-        if let Some((host, reason)) = hosts.as_mut().and_then(Hosts::poll) {
-            tracing::info!(%host, "ended ({reason}); ending this host's nodes");
-            break StopReason::HostEnded { host, reason };
-        }
-        refresh(&mut registration, &nodes);
-        if let Some(denials) = denials.as_mut() {
-            denials.poll(&rendezvous.router);
-        }
-        if let Some(trace) = trace.as_mut() {
-            trace.take_waiting();
-        }
-        std::thread::sleep(TICK);
-    };
+    let reason = supervise(&mut nodes, &mut beside, options, width, &stop)?;
     if reason == StopReason::SourcesFinished {
         linger(&mut nodes, options, width, &stop)?;
     }
-    if let Some(hosts) = hosts.as_mut() {
+    if let Some(hosts) = beside.hosts.as_mut() {
         hosts.say_ended(&reason.to_string());
     }
     shutdown(&mut nodes, options.grace);
-    if let Some(trace) = trace.as_mut() {
-        trace.drain(TRACE_QUIET);
+    Ok(beside.close(reason, &nodes, options))
+}
+
+/// Restarts and reaps the nodes, and keeps up what runs beside them, until the run is over.
+fn supervise(
+    nodes: &mut [Supervised],
+    beside: &mut Beside,
+    options: &RunOptions,
+    width: usize,
+    stop: &AtomicBool,
+) -> Result<StopReason, LaunchError> {
+    let deadline = options.duration.map(|d| Instant::now() + d);
+    loop {
+        if let Some(reason) = tick(nodes, options, width, stop, deadline)? {
+            return Ok(reason);
+        }
+        if let Some(reason) = beside.poll(nodes) {
+            return Ok(reason);
+        }
+        std::thread::sleep(TICK);
     }
-    drop(registration);
-    let removed = graspflow_transport::cleanup_dead_nodes();
-    Ok(RunSummary {
-        reason,
-        nodes: summaries(&nodes),
-        reports: reports(&nodes, &options.run_dir),
-        run_dir: options.run_dir.clone(),
-        stale_iceoryx2_nodes_removed: removed,
-        trace: trace.map(TraceCollector::into_batches).unwrap_or_default(),
-        hosts: hosts.as_ref().map(Hosts::summaries).unwrap_or_default(),
-        access_denials: denials.map(|watch| watch.finish(&rendezvous.router)),
-    })
+}
+
+/// What the launcher keeps up beside the nodes while the run lasts: its router, its registry
+/// entry, the trace collector, its word with the other hosts, the latches, the refusals' watch.
+struct Beside {
+    rendezvous: Rendezvous,
+    registration: Registration,
+    trace: Option<TraceCollector>,
+    hosts: Option<Hosts>,
+    latches: Option<Latches>,
+    denials: Option<DenialWatch>,
+}
+
+impl Beside {
+    /// Registers the run and starts what listens beside the nodes, before any node starts.
+    fn open(graph: &Graph, options: &RunOptions, rendezvous: Rendezvous) -> Result<Self, LaunchError> {
+        let local = &rendezvous.local;
+        let registration = Registration::create(&options.registry, entry(graph, options, local))?;
+        let launcher_bus = node_bus(&graph.bus, local);
+        let trace = graph.bus.trace.then(|| TraceCollector::start(&launcher_bus, local)).flatten();
+        let hosts = options.host.as_deref().and_then(|host| {
+            let mut bus = launcher_bus.clone();
+            bus.zenoh.session_id = launcher_session_id(graph, Some(host), LAUNCHER_ID);
+            Hosts::start(&bus, local, host, &graph.name)
+        });
+        let latches = crate::latches::hold(graph, options.host.as_deref(), &launcher_bus, local)?;
+        let denials = DenialWatch::new(graph.bus.zenoh.tls.is_some());
+        Ok(Self { rendezvous, registration, trace, hosts, latches, denials })
+    }
+
+    /// One pass: another host that ended ends this run too.
+    fn poll(&mut self, nodes: &[Supervised]) -> Option<StopReason> {
+        if let Some((host, reason)) = self.hosts.as_mut().and_then(Hosts::poll) {
+            tracing::info!(%host, "ended ({reason}); ending this host's nodes");
+            return Some(StopReason::HostEnded { host, reason });
+        }
+        refresh(&mut self.registration, nodes);
+        if let Some(denials) = self.denials.as_mut() {
+            denials.poll(&self.rendezvous.router);
+        }
+        if let Some(trace) = self.trace.as_mut() {
+            trace.take_waiting();
+        }
+        None
+    }
+
+    /// After the nodes stopped: the last trace batches, the registry entry gone, and the summary.
+    fn close(self, reason: StopReason, nodes: &[Supervised], options: &RunOptions) -> RunSummary {
+        let Self { rendezvous, registration, mut trace, hosts, latches: _latches, denials } = self;
+        if let Some(trace) = trace.as_mut() {
+            trace.drain(TRACE_QUIET);
+        }
+        drop(registration);
+        RunSummary {
+            reason,
+            nodes: summaries(nodes),
+            reports: reports(nodes, &options.run_dir),
+            run_dir: options.run_dir.clone(),
+            stale_iceoryx2_nodes_removed: graspflow_transport::cleanup_dead_nodes(),
+            trace: trace.map(TraceCollector::into_batches).unwrap_or_default(),
+            hosts: hosts.as_ref().map(Hosts::summaries).unwrap_or_default(),
+            access_denials: denials.map(|watch| watch.finish(&rendezvous.router)),
+        }
+    }
 }
 
 fn register_signals(stop: &Arc<AtomicBool>) -> Result<(), LaunchError> {
@@ -347,10 +371,10 @@ fn start(s: &mut Supervised, options: &RunOptions, width: usize) -> Result<(), L
 }
 
 /// Writes the node's spec for its next start: with access control, the session id the rules
-/// grant this start ([`crate::acl::session_id`]).
+/// grant this start ([`session_id`]).
 fn write_spec(s: &mut Supervised, options: &RunOptions) -> Result<(), LaunchError> {
     if let (Some(host), true) = (options.host.as_deref(), s.access_controlled) {
-        let id = crate::acl::session_id(&s.spec_text.bus.prefix, host, &s.node.id, s.starts);
+        let id = session_id(&s.spec_text.bus.prefix, host, &s.node.id, s.starts);
         s.spec_text.bus.zenoh.session_id = Some(id);
     }
     let text = serde_json::to_vec_pretty(&s.spec_text).unwrap_or_default();
@@ -470,9 +494,9 @@ fn ready_path(run_dir: &Path, id: &str) -> PathBuf {
     run_dir.join(format!("{id}.ready"))
 }
 
-/// Waits until the node marked itself ready, exited, or [`crate::READY_PATIENCE`] passed.
+/// Waits until the node marked itself ready, exited, or [`READY_PATIENCE`] passed.
 fn wait_ready(s: &mut Supervised, run_dir: &Path) {
-    let (mark, deadline) = (ready_path(run_dir, &s.node.id), Instant::now() + crate::READY_PATIENCE);
+    let (mark, deadline) = (ready_path(run_dir, &s.node.id), Instant::now() + READY_PATIENCE);
     while !mark.exists() {
         let exited = s.process.as_mut().is_some_and(|p| p.try_wait().is_some());
         if exited || Instant::now() >= deadline {

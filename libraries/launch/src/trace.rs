@@ -9,6 +9,7 @@
 //! executor"). Only events of one monotonic clock (one host's boot) are compared; a chain that
 //! crosses clocks is counted and left out.
 
+use crate::session::launcher_client;
 use graspflow_schemas::graspflow_msgs::{TraceEvents, TRACE_PUBLISHED, TRACE_RECEIVED};
 use graspflow_transport::trace::TRACE_TOPIC;
 use graspflow_transport::{Backend, Bus, BusConfig, QueuePolicy, Subscriber, TopicConfig};
@@ -238,7 +239,7 @@ pub struct TraceCollector {
 impl TraceCollector {
     /// Subscribes through the run's rendezvous; `None` (logged) when it cannot.
     pub fn start(bus: &BusConfig, rendezvous: &[String]) -> Option<Self> {
-        let bus = Bus::new("graspflow-launch", crate::rendezvous::launcher_client(bus, rendezvous));
+        let bus = Bus::new("graspflow-launch", launcher_client(bus, rendezvous));
         let topic = TopicConfig::new(TRACE_TOPIC, Backend::Zenoh);
         match bus.subscriber::<TraceEvents>(&topic, QueuePolicy::Queue(4096)) {
             Ok(subscriber) => Some(Self { _bus: bus, subscriber, batches: Vec::new() }),

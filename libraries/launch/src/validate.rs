@@ -347,7 +347,7 @@ impl Checker<'_> {
             }
         }
         for (name, topic) in &raw.topics {
-            if topic.latched && topic.backend == crate::backend::TopicBackend::Iceoryx2 {
+            if topic.latched && topic.backend == crate::choices::TopicBackend::Iceoryx2 {
                 let message = format!(
                     "topic {name} is latched and iceoryx2: the latch that holds its last sample is zenoh's (make it zenoh or auto)"
                 );

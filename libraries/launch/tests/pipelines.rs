@@ -7,7 +7,7 @@ use graspflow_sdk::ProgramInfo;
 use std::path::{Path, PathBuf};
 
 fn catalog() -> Vec<ProgramInfo> {
-    vec![graspflow_echo::PROGRAM, graspflow_testkit::COUNTER, graspflow_testkit::SINK]
+    vec![graspflow_echo::PROGRAM, graspflow_counter::PROGRAM, graspflow_sink::PROGRAM]
 }
 
 fn fixtures(prefix: &str) -> Vec<PathBuf> {

@@ -14,7 +14,7 @@
 //!   (each input only after the outputs recorded before it came back); [`compare`]: the replayed
 //!   outputs against the recorded ones, message by message.
 //!
-//! The `recorder` node program that records a graph's topics lives in `nodes/recorder/`.
+//! The `recorder` node program that records a graph's topics lives in `nodes/tools/recorder/`.
 //!
 //! Log time is when the recorder received a message (nanoseconds since the Unix epoch); publish
 //! time is the message's `header.stamp` for types that start with a header, else the log time.

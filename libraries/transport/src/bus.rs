@@ -2,13 +2,14 @@
 
 use crate::config::{Backend, BusConfig, QueuePolicy, TopicConfig};
 use crate::discovery::{self, TopicListing};
-use crate::error::{BackendStartError, PublisherCreateError, SubscriberCreateError};
+use crate::error::{BackendStartError, ListTopicsError, PublisherCreateError, SubscriberCreateError};
 use crate::iceoryx_link::{self, IoxNode, IoxPublisher, IoxSubscriber};
 use crate::inbox::Inbox;
 use crate::latch::Latch;
 use crate::publisher::{PubLink, Publisher, RawPublisher};
 use crate::subscriber::{RawSubscriber, SubLink, Subscriber};
-use crate::trace::{TraceSender, Tracer, TRACE_TOPIC};
+use crate::trace::{Tracer, TRACE_TOPIC};
+use crate::trace_sender::TraceSender;
 use crate::wire::new_publisher_id;
 use crate::zenoh_link::{self, Session};
 use graspflow_schemas::graspflow_msgs::TraceEvents;
@@ -82,13 +83,9 @@ impl Bus {
 
     fn start_trace(&self) -> Option<TraceSender> {
         let topic = TopicConfig::new(TRACE_TOPIC, Backend::Zenoh);
-        let started = self
-            .raw_publisher(&topic, TraceEvents::type_hash())
-            .map_err(|err| err.to_string())
-            .and_then(|raw| {
-                TraceSender::start(&self.node_name, Publisher::new(raw, None)).map_err(|err| err.to_string())
-            });
-        started.map_err(|err| tracing::warn!("no hop trace from this process: {err}")).ok()
+        let no_trace = |err: &dyn std::fmt::Display| tracing::warn!("no hop trace from this process: {err}");
+        let raw = self.raw_publisher(&topic, TraceEvents::type_hash()).map_err(|err| no_trace(&err)).ok()?;
+        TraceSender::start(&self.node_name, Publisher::new(raw, None)).map_err(|err| no_trace(&err)).ok()
     }
 
     /// A publisher of payloads already encoded as the type whose hash is `type_hash`.
@@ -101,7 +98,7 @@ impl Bus {
         let start =
             |cause| PublisherCreateError::Start { topic: topic.name.clone(), backend: topic.backend, cause };
         let port =
-            |reason| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, reason };
+            |cause| PublisherCreateError::Port { topic: topic.name.clone(), backend: topic.backend, cause };
         let publisher_id = new_publisher_id();
         let key =
             discovery::token_key(&self.config.prefix, &topic.name, type_hash, topic.backend, publisher_id);
@@ -126,7 +123,7 @@ impl Bus {
         let start = |cause| SubscriberCreateError::Start { topic: topic.name.clone(), backend, cause };
         let session = self.zenoh().map_err(start)?;
         Latch::declare(&session, &topic.address(&self.config.prefix))
-            .map_err(|reason| SubscriberCreateError::Port { topic: topic.name.clone(), backend, reason })
+            .map_err(|cause| SubscriberCreateError::Port { topic: topic.name.clone(), backend, cause })
     }
 
     pub fn subscriber<T: Message>(
@@ -147,11 +144,8 @@ impl Bus {
         let address = topic.address(&self.config.prefix);
         let start =
             |cause| SubscriberCreateError::Start { topic: topic.name.clone(), backend: topic.backend, cause };
-        let port = |reason| SubscriberCreateError::Port {
-            topic: topic.name.clone(),
-            backend: topic.backend,
-            reason,
-        };
+        let port =
+            |cause| SubscriberCreateError::Port { topic: topic.name.clone(), backend: topic.backend, cause };
         let link = match topic.backend {
             Backend::Zenoh => {
                 let session = self.zenoh().map_err(start)?;
@@ -181,17 +175,16 @@ impl Bus {
     /// An iceoryx2 publisher's token on zenoh, so that listings know its type. Best effort:
     /// shared memory works without zenoh, so a session that cannot open only costs the token.
     fn announce(&self, key: String) -> Option<zenoh::liveliness::LivelinessToken> {
-        let token =
-            self.zenoh().map_err(|err| err.to_string()).and_then(|session| discovery::declare(&session, key));
-        token.map_err(|err| tracing::debug!("no topic token: {err}")).ok()
+        let no_token = |err: &dyn std::fmt::Display| tracing::debug!("no topic token: {err}");
+        let session = self.zenoh().map_err(|err| no_token(&err)).ok()?;
+        discovery::declare(&session, key).map_err(|err| no_token(&err)).ok()
     }
 
     /// The topics under this bus's prefix: those with a live publisher (their tokens, asked of
     /// the network for up to `timeout`), and this host's iceoryx2 services that no token names.
-    pub fn list_topics(&self, timeout: Duration) -> Result<Vec<TopicListing>, BackendStartError> {
-        let session = self.zenoh()?;
-        let mut topics = discovery::zenoh_topics(&session, &self.config.prefix, timeout)
-            .map_err(|reason| BackendStartError { backend: Backend::Zenoh, reason })?;
+    pub fn list_topics(&self, timeout: Duration) -> Result<Vec<TopicListing>, ListTopicsError> {
+        let session = self.zenoh().map_err(ListTopicsError::Start)?;
+        let mut topics = discovery::zenoh_topics(&session, &self.config.prefix, timeout)?;
         let announced = |name: &str| topics.iter().any(|t| t.topic == name && t.backend == Backend::Iceoryx2);
         let unannounced: Vec<TopicListing> = discovery::iceoryx2_topics(&self.config.prefix)
             .into_iter()

@@ -80,22 +80,41 @@ fn label<'a>(labels: &'a str, name: &str) -> Option<&'a str> {
 
 /// The router's counts could not be read.
 #[derive(Debug, thiserror::Error)]
-#[error("reading the router's access-control counts from {key}: {reason}")]
+#[error("reading the router's access-control counts from {key}: {cause}")]
 pub struct DenialsReadError {
     pub key: String,
-    pub reason: String,
+    pub cause: MetricsQueryError,
+}
+
+/// What went wrong asking the router's admin space for its metrics.
+#[derive(Debug, thiserror::Error)]
+pub enum MetricsQueryError {
+    #[error("{0}")]
+    Query(zenoh::Error),
+    #[error("no answer within {0:?}")]
+    NoAnswer(Duration),
+    #[error("the admin space answered with an error: {0}")]
+    Refused(String),
+    #[error("the metrics are not UTF-8 text: {0}")]
+    NotText(std::str::Utf8Error),
 }
 
 /// Asks `session`'s own admin space (a router's) for its drop counts.
 pub(crate) fn read(session: &zenoh::Session) -> Result<AccessDenials, DenialsReadError> {
     let key = format!("@/{}/router/metrics", session.zid());
-    let fail = |reason: String| DenialsReadError { key: key.clone(), reason };
-    let selector = format!("{key}?disconnected=true;per_transport=false;per_link=false;per_key=false;compression=false;descriptors=false");
-    let replies = session.get(selector).timeout(METRICS_WAIT).wait().map_err(|e| fail(e.to_string()))?;
-    let reply = replies.recv().map_err(|_| fail(format!("no answer within {METRICS_WAIT:?}")))?;
-    let sample = reply.result().map_err(|err| fail(format!("{:?}", err.payload().try_to_string())))?;
-    let text = sample.payload().try_to_string().map_err(|e| fail(e.to_string()))?;
+    let text = metrics(session, &key).map_err(|cause| DenialsReadError { key, cause })?;
     Ok(AccessDenials::parse(&text))
+}
+
+fn metrics(session: &zenoh::Session, key: &str) -> Result<String, MetricsQueryError> {
+    let selector = format!("{key}?disconnected=true;per_transport=false;per_link=false;per_key=false;compression=false;descriptors=false");
+    let replies = session.get(selector).timeout(METRICS_WAIT).wait().map_err(MetricsQueryError::Query)?;
+    let reply = replies.recv().map_err(|_| MetricsQueryError::NoAnswer(METRICS_WAIT))?;
+    let sample = reply.result().map_err(|err| {
+        MetricsQueryError::Refused(String::from_utf8_lossy(&err.payload().to_bytes()).into_owned())
+    })?;
+    let text = sample.payload().try_to_string().map_err(MetricsQueryError::NotText)?;
+    Ok(text.into_owned())
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! are listed from shared memory.
 
 use crate::config::Backend;
+use crate::error::{ListTopicsError, PublisherPortError};
 use crate::iceoryx_link;
 use crate::zenoh_link::Session;
 use std::collections::BTreeMap;
@@ -43,8 +44,11 @@ pub(crate) fn token_key(
     format!("{ROOT}/{prefix}/{topic}/{type_name}/{backend}/{publisher_id:016x}")
 }
 
-pub(crate) fn declare(session: &Session, key: String) -> Result<zenoh::liveliness::LivelinessToken, String> {
-    session.liveliness().declare_token(key).wait().map_err(|err| format!("liveliness token: {err}"))
+pub(crate) fn declare(
+    session: &Session,
+    key: String,
+) -> Result<zenoh::liveliness::LivelinessToken, PublisherPortError> {
+    session.liveliness().declare_token(key).wait().map_err(PublisherPortError::Token)
 }
 
 /// The zenoh topics under `prefix` that have a live publisher.
@@ -52,9 +56,9 @@ pub(crate) fn zenoh_topics(
     session: &Session,
     prefix: &str,
     timeout: Duration,
-) -> Result<Vec<TopicListing>, String> {
+) -> Result<Vec<TopicListing>, ListTopicsError> {
     let query = format!("{ROOT}/{}/**", escape(prefix));
-    let replies = session.liveliness().get(query).timeout(timeout).wait().map_err(|err| err.to_string())?;
+    let replies = session.liveliness().get(query).timeout(timeout).wait().map_err(ListTopicsError::Query)?;
     let mut found: BTreeMap<(String, String, Backend), usize> = BTreeMap::new();
     while let Ok(reply) = replies.recv() {
         let Ok(sample) = reply.result() else { continue };

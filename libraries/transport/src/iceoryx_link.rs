@@ -2,12 +2,16 @@
 //! wire header as user header, and an event service beside it so that subscribers sleep until a
 //! sample arrives instead of polling.
 
-use crate::config::{Backend, Iceoryx2Config};
-use crate::error::BackendStartError;
+use crate::config::Iceoryx2Config;
+use crate::error::{
+    BackendStartError, Iceoryx2StartError, PublisherPortError, SendError, ServiceOpenError,
+    SubscriberPortError, TakeError,
+};
 use crate::wire::WireHeader;
-use iceoryx2::port::listener::Listener;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
+use iceoryx2::sample_mut_uninit::SampleMutUninit;
 use iceoryx2::service::ipc_threadsafe::Service as Svc;
 use std::io::Write;
 use std::mem::MaybeUninit;
@@ -47,16 +51,7 @@ impl std::fmt::Debug for IoxSubscriber {
 
 /// Creates this process's iceoryx2 node and removes what dead processes left behind.
 pub(crate) fn open_node(name: &str) -> Result<IoxNode, BackendStartError> {
-    let start_error = |reason: String| BackendStartError { backend: Backend::Iceoryx2, reason };
-    let node_name = NodeName::new(name).map_err(|err| start_error(format!("node name {name:?}: {err:?}")))?;
-    let node = NodeBuilder::new()
-        .name(&node_name)
-        // Capacities come from our own configuration, not from iceoryx2's config files.
-        .config(&Config::default())
-        // The node SDK owns SIGINT/SIGTERM; iceoryx2 must not install its own handlers.
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Svc>()
-        .map_err(|err| start_error(format!("creating node {name:?}: {err:?}")))?;
+    let node = create_node(name).map_err(BackendStartError::Iceoryx2)?;
     let cleanup = node.try_cleanup_dead_nodes();
     if cleanup.cleanups > 0 || cleanup.failed_cleanups > 0 {
         tracing::info!(
@@ -66,6 +61,19 @@ pub(crate) fn open_node(name: &str) -> Result<IoxNode, BackendStartError> {
         );
     }
     Ok(node)
+}
+
+fn create_node(name: &str) -> Result<IoxNode, Iceoryx2StartError> {
+    let node_name =
+        NodeName::new(name).map_err(|cause| Iceoryx2StartError::NodeName { name: name.into(), cause })?;
+    NodeBuilder::new()
+        .name(&node_name)
+        // Capacities come from our own configuration, not from iceoryx2's config files.
+        .config(&Config::default())
+        // The node SDK owns SIGINT/SIGTERM; iceoryx2 must not install its own handlers.
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|cause| Iceoryx2StartError::Node { name: name.into(), cause })
 }
 
 /// Removes the shared memory of iceoryx2 nodes whose processes died (after SIGKILL, say);
@@ -98,11 +106,11 @@ pub(crate) fn service_names() -> Vec<String> {
     names
 }
 
-fn service_name(name: &str) -> Result<ServiceName, String> {
-    ServiceName::new(name).map_err(|err| format!("service name {name:?}: {err:?}"))
+fn service_name(name: &str) -> Result<ServiceName, ServiceOpenError> {
+    ServiceName::new(name).map_err(|cause| ServiceOpenError::Name { name: name.into(), cause })
 }
 
-fn pubsub(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<PubSub, String> {
+fn pubsub(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<PubSub, ServiceOpenError> {
     node.service_builder(&service_name(name)?)
         .publish_subscribe::<[u8]>()
         .user_header::<WireHeader>()
@@ -115,67 +123,53 @@ fn pubsub(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<PubSub,
         .max_subscribers(config.max_subscribers)
         .max_nodes(config.max_nodes)
         .open_or_create()
-        .map_err(|err| format!("opening publish-subscribe service {name:?}: {err:?}"))
+        .map_err(|cause| ServiceOpenError::PublishSubscribe { name: name.into(), cause })
 }
 
-fn event(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<Event, String> {
+fn event(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<Event, ServiceOpenError> {
     node.service_builder(&service_name(name)?)
         .event()
         .max_notifiers(config.max_publishers)
         .max_listeners(config.max_subscribers)
         .max_nodes(config.max_nodes)
         .open_or_create()
-        .map_err(|err| format!("opening event service {name:?}: {err:?}"))
+        .map_err(|cause| ServiceOpenError::Event { name: name.into(), cause })
 }
 
 impl IoxPublisher {
-    pub fn create(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<Self, String> {
-        let service = pubsub(node, name, config)?;
+    pub fn create(node: &IoxNode, name: &str, config: &Iceoryx2Config) -> Result<Self, PublisherPortError> {
+        let service = pubsub(node, name, config).map_err(PublisherPortError::Service)?;
         let publisher = service
             .publisher_builder()
             .initial_max_slice_len(INITIAL_SLICE_BYTES)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             .create()
-            .map_err(|err| format!("creating publisher: {err:?}"))?;
-        let notifier = event(node, name, config)?
+            .map_err(PublisherPortError::Publisher)?;
+        let notifier = event(node, name, config)
+            .map_err(PublisherPortError::Service)?
             .notifier_builder()
             .create()
-            .map_err(|err| format!("creating notifier: {err:?}"))?;
+            .map_err(PublisherPortError::Notifier)?;
         Ok(Self { publisher, notifier, service })
     }
 
-    pub fn send(&self, header: WireHeader, payload: &[u8]) -> Result<(), String> {
-        let mut sample =
-            self.publisher.loan_slice_uninit(payload.len()).map_err(|err| format!("loan: {err:?}"))?;
+    pub fn send(&self, header: WireHeader, payload: &[u8]) -> Result<(), SendError> {
+        let mut sample = self.publisher.loan_slice_uninit(payload.len()).map_err(SendError::Loan)?;
         *sample.user_header_mut() = header;
-        sample.write_from_slice(payload).send().map_err(|err| format!("send: {err:?}"))?;
+        sample.write_from_slice(payload).send().map_err(SendError::Send)?;
         self.notify()
     }
 
-    /// Sends `len` bytes that `fill` writes straight into shared memory, once: the loan is not
-    /// zero-filled first, and is sent only when `fill` wrote every one of its bytes.
-    pub fn send_with(
-        &self,
-        header: WireHeader,
-        len: usize,
-        fill: &mut dyn FnMut(&mut dyn Write) -> Result<(), String>,
-    ) -> Result<(), String> {
-        let mut sample = self.publisher.loan_slice_uninit(len).map_err(|err| format!("loan: {err:?}"))?;
+    /// A loan of `len` bytes of shared memory to write a sample into, sent by [`IoxLoan::send`].
+    /// It is not zero-filled first: the writer fills it once.
+    pub fn loan(&self, header: WireHeader, len: usize) -> Result<IoxLoan<'_>, SendError> {
+        let mut sample = self.publisher.loan_slice_uninit(len).map_err(SendError::Loan)?;
         *sample.user_header_mut() = header;
-        let mut writer = UninitWriter { out: sample.payload_mut(), written: 0 };
-        fill(&mut writer)?;
-        if writer.written != len {
-            return Err(format!("the encoder wrote {} of the {len} bytes it announced", writer.written));
-        }
-        // SAFETY: `UninitWriter` initialised bytes 0..written of the loan, and written == len.
-        #[allow(unsafe_code)]
-        let sample = unsafe { sample.assume_init() };
-        sample.send().map_err(|err| format!("send: {err:?}"))?;
-        self.notify()
+        Ok(IoxLoan { publisher: self, sample, written: 0 })
     }
 
-    fn notify(&self) -> Result<(), String> {
-        self.notifier.notify().map(|_| ()).map_err(|err| format!("notify: {err:?}"))
+    fn notify(&self) -> Result<(), SendError> {
+        self.notifier.notify().map(|_| ()).map_err(SendError::Notify)
     }
 
     pub fn has_subscribers(&self) -> bool {
@@ -183,16 +177,33 @@ impl IoxPublisher {
     }
 }
 
-/// Writes into a loan's uninitialised bytes from the front, counting what it has initialised.
-struct UninitWriter<'a> {
-    out: &'a mut [MaybeUninit<u8>],
+/// A loan being written from the front, counting what it has initialised.
+pub(crate) struct IoxLoan<'a> {
+    publisher: &'a IoxPublisher,
+    sample: SampleMutUninit<Svc, [MaybeUninit<u8>], WireHeader>,
     written: usize,
 }
 
-impl Write for UninitWriter<'_> {
+impl IoxLoan<'_> {
+    /// Sends the sample, only if every one of its bytes was written.
+    pub fn send(self) -> Result<(), SendError> {
+        let len = self.sample.payload().len();
+        if self.written != len {
+            return Err(SendError::ShortWrite { written: self.written, len });
+        }
+        // SAFETY: `write` initialised bytes 0..written of the loan, and written == len.
+        #[allow(unsafe_code)]
+        let sample = unsafe { self.sample.assume_init() };
+        sample.send().map_err(SendError::Send)?;
+        self.publisher.notify()
+    }
+}
+
+impl Write for IoxLoan<'_> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = buf.len().min(self.out.len() - self.written);
-        for (slot, byte) in self.out[self.written..self.written + n].iter_mut().zip(buf) {
+        let out = &mut self.sample.payload_mut()[self.written..];
+        let n = buf.len().min(out.len());
+        for (slot, byte) in out[..n].iter_mut().zip(buf) {
             slot.write(*byte);
         }
         self.written += n;
@@ -205,30 +216,37 @@ impl Write for UninitWriter<'_> {
 }
 
 impl IoxSubscriber {
-    pub fn create(node: &IoxNode, name: &str, config: &Iceoryx2Config, depth: usize) -> Result<Self, String> {
-        let subscriber = pubsub(node, name, config)?
+    pub fn create(
+        node: &IoxNode,
+        name: &str,
+        config: &Iceoryx2Config,
+        depth: usize,
+    ) -> Result<Self, SubscriberPortError> {
+        let subscriber = pubsub(node, name, config)
+            .map_err(SubscriberPortError::Service)?
             .subscriber_builder()
             .buffer_size(depth.min(config.max_queue_depth))
             .create()
-            .map_err(|err| format!("creating subscriber: {err:?}"))?;
-        let listener = event(node, name, config)?
+            .map_err(SubscriberPortError::Subscriber)?;
+        let listener = event(node, name, config)
+            .map_err(SubscriberPortError::Service)?
             .listener_builder()
             .create()
-            .map_err(|err| format!("creating listener: {err:?}"))?;
+            .map_err(SubscriberPortError::Listener)?;
         Ok(Self { subscriber, listener })
     }
 
     /// The oldest waiting sample, left in shared memory.
-    pub fn try_borrow(&self) -> Result<Option<IoxSample>, String> {
-        self.subscriber.receive().map_err(|err| format!("{err:?}"))
+    pub fn try_borrow(&self) -> Result<Option<IoxSample>, TakeError> {
+        self.subscriber.receive().map_err(TakeError::Receive)
     }
 
     /// Sleeps until a publisher signals a new sample or `timeout` passes. A signal (SIGTERM to
     /// stop the node) only ends the wait early.
-    pub fn wait(&self, timeout: Duration) -> Result<(), String> {
+    pub fn wait(&self, timeout: Duration) -> Result<(), TakeError> {
         match self.listener.timed_wait(|_| {}, timeout) {
-            Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(()),
-            Err(err) => Err(format!("wait: {err:?}")),
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => Ok(()),
+            Err(err) => Err(TakeError::Wait(err)),
         }
     }
 }

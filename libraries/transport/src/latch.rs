@@ -4,6 +4,7 @@
 //! queries on `KEY/@latch`; a latched subscriber asks once as it starts, and takes the answer only
 //! if nothing arrived live meanwhile (a live sample is at least as new).
 
+use crate::error::SubscriberPortError;
 use crate::inbox::{Delivery, Inbox};
 use crate::zenoh_link::Session;
 use std::sync::{Arc, Mutex, PoisonError};
@@ -36,7 +37,7 @@ impl std::fmt::Debug for Latch {
 }
 
 impl Latch {
-    pub(crate) fn declare(session: &Session, address: &str) -> Result<Self, String> {
+    pub(crate) fn declare(session: &Session, address: &str) -> Result<Self, SubscriberPortError> {
         let held: Held = Arc::default();
         let keep = Arc::clone(&held);
         let subscriber = session
@@ -47,13 +48,13 @@ impl Latch {
                 *keep.lock().unwrap_or_else(PoisonError::into_inner) = Some(last);
             })
             .wait()
-            .map_err(|err| err.to_string())?;
+            .map_err(SubscriberPortError::LatchSubscriber)?;
         let answer = Arc::clone(&held);
         let queryable = session
             .declare_queryable(latch_key(address))
             .callback(move |query| reply(&query, &answer))
             .wait()
-            .map_err(|err| err.to_string())?;
+            .map_err(SubscriberPortError::LatchQueryable)?;
         Ok(Self { held, _subscriber: subscriber, _queryable: queryable })
     }
 

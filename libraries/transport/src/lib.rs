@@ -27,6 +27,7 @@ mod sequences;
 mod stats;
 mod subscriber;
 pub mod trace;
+mod trace_sender;
 // The iceoryx2 derive for the shared-memory user header expands to an `unsafe impl`.
 #[allow(unsafe_code)]
 mod wire;
@@ -37,9 +38,13 @@ pub use config::{
     default_max_payload_bytes, default_max_queued_bytes, Backend, BusConfig, Iceoryx2Config, NodeLinks,
     QueuePolicy, TopicConfig, ZenohConfig, ZenohMode, ZenohTls, CA_FILE,
 };
-pub use denials::{AccessDenials, DenialsReadError};
+pub use denials::{AccessDenials, DenialsReadError, MetricsQueryError};
 pub use discovery::TopicListing;
-pub use error::{BackendStartError, PublishError, PublisherCreateError, ReceiveError, SubscriberCreateError};
+pub use error::{
+    BackendStartError, Iceoryx2StartError, ListTopicsError, PublishError, PublisherCreateError,
+    PublisherPortError, ReceiveError, SendError, ServiceOpenError, SubscriberCreateError,
+    SubscriberPortError, TakeError, ZenohStartError,
+};
 pub use iceoryx_link::cleanup_dead_nodes;
 pub use latch::{latch_key, Latch, LATCH_WAIT};
 pub use publisher::{Publisher, RawPublisher};

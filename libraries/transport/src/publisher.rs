@@ -1,13 +1,13 @@
 //! Publishers: typed ([`Publisher`]) over untyped ([`RawPublisher`], for replay and relays).
 
 use crate::config::{Backend, TopicConfig};
-use crate::error::PublishError;
+use crate::error::{PublishError, SendError};
 use crate::iceoryx_link::IoxPublisher;
 use crate::trace::{monotonic_nanos, Tracer};
 use crate::wire::WireHeader;
 use crate::zenoh_link::{self, ZenohPublisher};
 use graspflow_schemas::graspflow_msgs::TRACE_PUBLISHED;
-use graspflow_schemas::Message;
+use graspflow_schemas::{EncodeError, Message};
 use std::io::Write;
 use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -51,7 +51,7 @@ impl RawPublisher {
             PubLink::Zenoh { publisher, .. } => zenoh_link::put(publisher, payload, &header.to_bytes()),
             PubLink::Iceoryx2 { publisher, .. } => publisher.send(header, &payload),
         };
-        sent.map_err(|reason| self.send_error(reason))
+        sent.map_err(|cause| self.send_error(cause))
     }
 
     /// Sends a borrowed payload: on iceoryx2 one copy into shared memory, on zenoh into a buffer.
@@ -60,27 +60,32 @@ impl RawPublisher {
             PubLink::Zenoh { .. } => self.publish_bytes(payload.to_vec()),
             PubLink::Iceoryx2 { publisher, .. } => {
                 let header = self.next_header(payload.len())?;
-                publisher.send(header, payload).map_err(|reason| self.send_error(reason))
+                publisher.send(header, payload).map_err(|cause| self.send_error(cause))
             }
         }
     }
 
-    /// Sends `len` bytes written by `fill`: on iceoryx2 straight into shared memory, with no
-    /// copy in between.
+    /// Sends `len` bytes that `encode` writes: on iceoryx2 straight into shared memory, with no
+    /// copy in between. Sent only when `encode` wrote all `len` bytes.
     pub fn publish_with(
         &self,
         len: usize,
-        fill: &mut dyn FnMut(&mut dyn Write) -> Result<(), String>,
+        encode: &mut dyn FnMut(&mut dyn Write) -> Result<(), EncodeError>,
     ) -> Result<(), PublishError> {
         let header = self.next_header(len)?;
-        let sent = match &self.link {
-            PubLink::Iceoryx2 { publisher, .. } => publisher.send_with(header, len, fill),
+        let send_error = |cause| self.send_error(cause);
+        match &self.link {
+            PubLink::Iceoryx2 { publisher, .. } => {
+                let mut loan = publisher.loan(header, len).map_err(send_error)?;
+                encode(&mut loan).map_err(|cause| self.encode_error(cause))?;
+                loan.send().map_err(send_error)
+            }
             PubLink::Zenoh { publisher, .. } => {
                 let mut payload = Vec::with_capacity(len);
-                fill(&mut payload).and_then(|()| zenoh_link::put(publisher, payload, &header.to_bytes()))
+                encode(&mut payload).map_err(|cause| self.encode_error(cause))?;
+                zenoh_link::put(publisher, payload, &header.to_bytes()).map_err(send_error)
             }
-        };
-        sent.map_err(|reason| self.send_error(reason))
+        }
     }
 
     fn next_header(&self, len: usize) -> Result<WireHeader, PublishError> {
@@ -97,8 +102,12 @@ impl RawPublisher {
         Ok(WireHeader { type_hash: self.type_hash, publisher_id: self.publisher_id, seq })
     }
 
-    fn send_error(&self, reason: String) -> PublishError {
-        PublishError::Send { topic: self.topic.name.clone(), backend: self.backend(), reason }
+    fn send_error(&self, cause: SendError) -> PublishError {
+        PublishError::Send { topic: self.topic.name.clone(), backend: self.backend(), cause }
+    }
+
+    fn encode_error(&self, cause: EncodeError) -> PublishError {
+        PublishError::Encode { topic: self.topic.name.clone(), backend: self.backend(), cause }
     }
 
     /// Whether any subscriber is connected now (discovery takes a moment after a subscriber starts).
@@ -139,16 +148,12 @@ impl<T: Message> Publisher<T> {
     }
 
     fn send(&self, message: &T) -> Result<(), PublishError> {
-        let encode_error = |cause| PublishError::Encode {
-            topic: self.raw.topic.name.clone(),
-            backend: self.raw.backend(),
-            cause,
-        };
+        let encode_error = |cause| self.raw.encode_error(cause);
         if let PubLink::Zenoh { .. } = self.raw.link {
             return self.raw.publish_bytes(message.encode().map_err(encode_error)?);
         }
         let len = message.encoded_len().map_err(encode_error)?;
-        self.raw.publish_with(len, &mut |out| message.encode_to(out).map_err(|err| err.to_string()))
+        self.raw.publish_with(len, &mut |out| message.encode_to(out))
     }
 
     pub fn raw(&self) -> &RawPublisher {

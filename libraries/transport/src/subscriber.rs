@@ -1,7 +1,7 @@
 //! Subscribers: typed ([`Subscriber`]) over untyped ([`RawSubscriber`], for taps and recorders).
 
 use crate::config::{Backend, QueuePolicy, TopicConfig};
-use crate::error::ReceiveError;
+use crate::error::{ReceiveError, TakeError};
 use crate::iceoryx_link::{IoxSample, IoxSubscriber};
 use crate::inbox::{Delivery, Inbox};
 use crate::sequences::Sequences;
@@ -104,8 +104,8 @@ impl RawSubscriber {
     fn next_arrival(&self, deadline: Instant) -> Result<Option<Arrival>, ReceiveError> {
         match &self.link {
             SubLink::Zenoh { inbox, .. } => Ok(inbox.pop_until(deadline).map(Arrival::Owned)),
-            SubLink::Iceoryx2(subscriber) => next_iceoryx(subscriber, deadline).map_err(|reason| {
-                ReceiveError::Backend { topic: self.topic.name.clone(), backend: self.backend(), reason }
+            SubLink::Iceoryx2(subscriber) => next_iceoryx(subscriber, deadline).map_err(|cause| {
+                ReceiveError::Backend { topic: self.topic.name.clone(), backend: self.backend(), cause }
             }),
         }
     }
@@ -150,7 +150,7 @@ impl RawSubscriber {
     }
 }
 
-fn next_iceoryx(subscriber: &IoxSubscriber, deadline: Instant) -> Result<Option<Arrival>, String> {
+fn next_iceoryx(subscriber: &IoxSubscriber, deadline: Instant) -> Result<Option<Arrival>, TakeError> {
     loop {
         if let Some(sample) = subscriber.try_borrow()? {
             return Ok(Some(Arrival::Shared(sample)));

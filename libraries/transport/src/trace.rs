@@ -3,13 +3,13 @@
 //! and when it took them from its queue, on the host's monotonic clock. A thread sends the
 //! notes in batches ([`TraceEvents`]) on [`TRACE_TOPIC`] every [`FLUSH_INTERVAL`], off the
 //! nodes' own path, and once more when the bus closes.
+//!
+//! The notes and the clock live here; the thread that sends them over a publisher lives apart
+//! (`trace_sender`), so that publishers can note without this module needing them back.
 
-use crate::publisher::Publisher;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
 use graspflow_schemas::Message;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
-use std::thread::JoinHandle;
+use std::sync::{Mutex, PoisonError};
 use std::time::Duration;
 
 /// The topic the trace batches travel on (zenoh), under the bus prefix.
@@ -22,10 +22,15 @@ pub const FLUSH_INTERVAL: Duration = Duration::from_millis(100);
 #[derive(Debug)]
 pub(crate) struct Tracer {
     pending: Mutex<TraceEvents>,
-    stop: AtomicBool,
 }
 
 impl Tracer {
+    /// Notes of the process `node`, on this boot's clock.
+    pub(crate) fn new(node: &str) -> Self {
+        let events = TraceEvents { node: node.to_owned(), clock_id: clock_id(), ..Default::default() };
+        Self { pending: Mutex::new(events) }
+    }
+
     /// Notes one event of `message` on `topic` at `monotonic` (nanoseconds), if the message
     /// carries a frame's stamp.
     pub(crate) fn note<T: Message>(&self, topic: &str, message: &T, kind: u8, monotonic: i64) {
@@ -38,7 +43,7 @@ impl Tracer {
     }
 
     /// What was noted since the last call, leaving the node and clock in place.
-    fn take(&self) -> TraceEvents {
+    pub(crate) fn take(&self) -> TraceEvents {
         let mut pending = self.pending.lock().unwrap_or_else(PoisonError::into_inner);
         let empty = TraceEvents {
             node: pending.node.clone(),
@@ -46,55 +51,6 @@ impl Tracer {
             ..Default::default()
         };
         std::mem::replace(&mut *pending, empty)
-    }
-}
-
-/// The tracer of a bus and the thread that sends its batches.
-#[derive(Debug)]
-pub(crate) struct TraceSender {
-    tracer: Arc<Tracer>,
-    thread: Option<JoinHandle<()>>,
-}
-
-impl TraceSender {
-    pub(crate) fn start(node: &str, publisher: Publisher<TraceEvents>) -> std::io::Result<Self> {
-        let events = TraceEvents { node: node.to_owned(), clock_id: clock_id(), ..Default::default() };
-        let tracer = Arc::new(Tracer { pending: Mutex::new(events), stop: AtomicBool::new(false) });
-        let sending = Arc::clone(&tracer);
-        let thread = std::thread::Builder::new()
-            .name("graspflow-trace".into())
-            .spawn(move || send_until_stopped(&sending, &publisher))?;
-        Ok(Self { tracer, thread: Some(thread) })
-    }
-
-    pub(crate) fn tracer(&self) -> Arc<Tracer> {
-        Arc::clone(&self.tracer)
-    }
-}
-
-impl Drop for TraceSender {
-    fn drop(&mut self) {
-        self.tracer.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            thread.thread().unpark();
-            let _ = thread.join();
-        }
-    }
-}
-
-fn send_until_stopped(tracer: &Tracer, publisher: &Publisher<TraceEvents>) {
-    loop {
-        let stopping = tracer.stop.load(Ordering::Relaxed);
-        let batch = tracer.take();
-        if !batch.kinds.is_empty() {
-            if let Err(err) = publisher.publish(&batch) {
-                tracing::debug!("hop trace: {err}");
-            }
-        }
-        if stopping {
-            return;
-        }
-        std::thread::park_timeout(FLUSH_INTERVAL);
     }
 }
 

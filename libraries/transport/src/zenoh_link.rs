@@ -1,9 +1,9 @@
 //! The zenoh side: one session per process, publishers that never drop, subscribers whose
 //! callbacks never block.
 
-use crate::config::{Backend, ZenohConfig, ZenohTls};
+use crate::config::{ZenohConfig, ZenohMode, ZenohTls};
 use crate::denials::{AccessDenials, DenialsReadError};
-use crate::error::BackendStartError;
+use crate::error::{BackendStartError, PublisherPortError, SendError, SubscriberPortError, ZenohStartError};
 use crate::inbox::{Delivery, Inbox};
 use std::sync::Arc;
 use zenoh::qos::CongestionControl;
@@ -13,12 +13,8 @@ pub(crate) type Session = zenoh::Session;
 pub(crate) type ZenohPublisher = zenoh::pubsub::Publisher<'static>;
 pub(crate) type ZenohSubscriber = zenoh::pubsub::Subscriber<()>;
 
-fn start_error(reason: impl std::fmt::Display) -> BackendStartError {
-    BackendStartError { backend: Backend::Zenoh, reason: reason.to_string() }
-}
-
 /// zenoh's own configuration built from ours; values are JSON5 strings.
-fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BackendStartError> {
+fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, ZenohStartError> {
     let mut zc = zenoh::Config::default();
     let settings = [
         ("mode", to_json5(config.mode.as_str())),
@@ -37,24 +33,24 @@ fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BackendStartError
         settings.push(("access_control", rules.to_string()));
     }
     for (key, value) in settings {
-        zc.insert_json5(key, &value).map_err(|err| start_error(format!("setting {key} = {value}: {err}")))?;
+        insert(&mut zc, key, value)?;
     }
     Ok(zc)
+}
+
+fn insert(zc: &mut zenoh::Config, key: &'static str, value: String) -> Result<(), ZenohStartError> {
+    zc.insert_json5(key, &value).map_err(|cause| ZenohStartError::Setting { key, value, cause })
 }
 
 /// zenoh's TLS settings for `tls`: mutual authentication against the folder's CA. The peer's
 /// name is not matched against the address it was reached at: the CA is the deployment's own,
 /// and which certificate may do what is the access control's business (by common name).
-fn tls_settings(tls: &ZenohTls) -> Result<Vec<(&'static str, String)>, BackendStartError> {
-    let identity =
-        tls.identity.as_deref().ok_or_else(|| start_error("TLS without an identity to present"))?;
+fn tls_settings(tls: &ZenohTls) -> Result<Vec<(&'static str, String)>, ZenohStartError> {
+    let identity = tls.identity.as_deref().ok_or(ZenohStartError::NoIdentity)?;
     let (certificate, key) = tls.pair(identity);
     for file in [tls.ca(), certificate.clone(), key.clone()] {
         if !file.is_file() {
-            return Err(start_error(format!(
-                "TLS identity {identity}: {} is missing (make the folder with `graspflow certs init`)",
-                file.display()
-            )));
+            return Err(ZenohStartError::MissingFile { identity: identity.into(), file });
         }
     }
     let path = |p: &std::path::Path| to_json5(&p.display().to_string());
@@ -75,17 +71,22 @@ fn to_json5<T: serde::Serialize + ?Sized>(value: &T) -> String {
 }
 
 pub(crate) fn open(config: &ZenohConfig) -> Result<Session, BackendStartError> {
-    let zc = zenoh_config(config)?;
-    zenoh::open(zc).wait().map_err(|err| open_error(config, err))
+    zenoh_config(config).and_then(|zc| open_session(config, zc)).map_err(BackendStartError::Zenoh)
 }
 
-fn open_error(config: &ZenohConfig, err: impl std::fmt::Display) -> BackendStartError {
-    start_error(format!(
-        "opening a {} session (listen {:?}, connect {:?}): {err}",
-        config.mode.as_str(),
-        config.listen,
-        config.connect
-    ))
+fn open_session(config: &ZenohConfig, zc: zenoh::Config) -> Result<Session, ZenohStartError> {
+    zenoh::open(zc).wait().map_err(|cause| ZenohStartError::Open {
+        mode: config.mode.as_str(),
+        listen: config.listen.clone(),
+        connect: config.connect.clone(),
+        cause,
+    })
+}
+
+fn open_router(router: &ZenohConfig) -> Result<Session, ZenohStartError> {
+    let mut zc = zenoh_config(router)?;
+    insert(&mut zc, "adminspace/enabled", "true".into())?;
+    open_session(router, zc)
 }
 
 /// A zenoh router session: the rendezvous that a launcher keeps while its nodes run, so that
@@ -106,11 +107,8 @@ impl ZenohRouter {
     /// Its admin space is on, for [`Self::access_denials`]; under access control nobody else
     /// is granted it.
     pub fn start(config: &ZenohConfig) -> Result<Self, BackendStartError> {
-        let router = ZenohConfig { mode: crate::ZenohMode::Router, ..config.clone() };
-        let mut zc = zenoh_config(&router)?;
-        zc.insert_json5("adminspace/enabled", "true")
-            .map_err(|err| start_error(format!("enabling the admin space: {err}")))?;
-        let session = zenoh::open(zc).wait().map_err(|err| open_error(&router, err))?;
+        let router = ZenohConfig { mode: ZenohMode::Router, ..config.clone() };
+        let session = open_router(&router).map_err(BackendStartError::Zenoh)?;
         Ok(Self { session, endpoints: config.listen.clone() })
     }
 
@@ -125,16 +123,16 @@ impl ZenohRouter {
     }
 }
 
-pub(crate) fn publisher(session: &Session, key: &str) -> Result<ZenohPublisher, String> {
+pub(crate) fn publisher(session: &Session, key: &str) -> Result<ZenohPublisher, PublisherPortError> {
     session
         .declare_publisher(key.to_string())
         .congestion_control(CongestionControl::Block)
         .wait()
-        .map_err(|err| err.to_string())
+        .map_err(PublisherPortError::Zenoh)
 }
 
-pub(crate) fn put(publisher: &ZenohPublisher, payload: Vec<u8>, header: &[u8]) -> Result<(), String> {
-    publisher.put(payload).attachment(header.to_vec()).wait().map_err(|err| err.to_string())
+pub(crate) fn put(publisher: &ZenohPublisher, payload: Vec<u8>, header: &[u8]) -> Result<(), SendError> {
+    publisher.put(payload).attachment(header.to_vec()).wait().map_err(SendError::Zenoh)
 }
 
 pub(crate) fn has_subscribers(publisher: &ZenohPublisher) -> bool {
@@ -146,7 +144,7 @@ pub(crate) fn subscriber(
     key: &str,
     inbox: Arc<Inbox>,
     max_payload_bytes: usize,
-) -> Result<ZenohSubscriber, String> {
+) -> Result<ZenohSubscriber, SubscriberPortError> {
     session
         .declare_subscriber(key.to_string())
         .callback(move |sample| {
@@ -159,5 +157,5 @@ pub(crate) fn subscriber(
             inbox.push(Delivery::Sample { header, payload: sample.payload().to_bytes().into_owned() });
         })
         .wait()
-        .map_err(|err| err.to_string())
+        .map_err(SubscriberPortError::Zenoh)
 }

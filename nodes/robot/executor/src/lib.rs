@@ -1,0 +1,46 @@
+//! **`executor`**: the only node that commands an arm. It validates every trajectory before it
+//! moves anything, streams set-points while watching the measured joints, and holds the arm where
+//! it is on a tolerance violation, an emergency stop, or a silent joint-state feed.
+//!
+//! - Subscribes to `trajectory` (`trajectory_msgs/msg/JointTrajectory`), `joint_states`
+//!   (`sensor_msgs/msg/JointState`), `estop` (`std_msgs/msg/Bool`, optional: `true` engages and
+//!   latches until `false`) and `grasp_request` (`graspflow_msgs/msg/GraspRequest`, optional: arms
+//!   the executor for one trajectory).
+//! - Publishes `joint_commands` (`sensor_msgs/msg/JointState` set-points, one per control period)
+//!   and `status` (`graspflow_msgs/msg/ExecutionStatus`: rejected with its reason, executing,
+//!   succeeded, or aborted with its reason).
+//!
+//! Validation ([`validate`]) rejects, never clamps: joint names that are not exactly one arm's six,
+//! non-finite values, positions outside the URDF limits or NAOqi's elbow anti-collision table,
+//! segments faster than the URDF velocity limit or with larger accelerations than
+//! `max_acceleration_rad_per_s2`, times that do not increase, and a start farther than
+//! `start_tolerance_rad` from the measured state.
+//!
+//! Gating: with a `grasp_request` input wired, a request arms the executor, and it executes the
+//! first trajectory computed from a frame taken at least `settle_secs` after the request (so the
+//! scene the frame shows is the requested one); without it, any trajectory that arrives while idle.
+//!
+//! Backends: `topic` (default) streams the set-points on `joint_commands`, which the simulator
+//! (or any bridge) follows; `naoqi` also hands each validated plan to the NAOqi sidecar
+//! (`libraries/naoqi/naoqi/graspflow_naoqi.py`, at the unix socket `naoqi_sidecar`; it checks limits and speeds
+//! again itself), which runs it with
+//! `ALMotion.angleInterpolation`, and sends it every stop. The companion program
+//! **`naoqi_joint_states`** (`nodes/robot/naoqi_joint_states/`) publishes the robot's measured angles from the same
+//! sidecar as `joint_states`.
+//!
+//! Parameters (defaults): `backend` (`topic`), `naoqi_sidecar` (`/tmp/graspflow-naoqi/sidecar.sock`),
+//! `control_rate_hz` (50), `path_tolerance_rad` (0.25),
+//! `goal_tolerance_rad` (0.05), `goal_time_secs` (1.0), `watchdog_secs` (0.1),
+//! `start_tolerance_rad` (0.1), `max_acceleration_rad_per_s2` (40), `settle_secs` (0.5),
+//! `urdf` (the committed Pepper).
+
+mod executor;
+mod limits;
+pub mod node;
+mod plan;
+pub mod validate;
+
+pub use executor::{Executor, ExecutorConfig, Output};
+pub use limits::{ArmLimits, JointLimit};
+pub use plan::Plan;
+pub use validate::{validate, Rejection, ValidationConfig};
