@@ -192,10 +192,7 @@ impl RunArgs {
 /// `--view ADDR`: the Foxglove bridge, serving on that address.
 fn viewer(address: &str) -> Result<View> {
     graspflow_foxglove_bridge::parse_address(address).map_err(|err| anyhow::anyhow!("--view: {err}"))?;
-    Ok(View {
-        program: graspflow_foxglove_bridge::node::PROGRAM.name.to_string(),
-        address: address.to_string(),
-    })
+    Ok(View { program: graspflow_foxglove_bridge::PROGRAM.name.to_string(), address: address.to_string() })
 }
 
 /// Launch's builder of the pipeline `file` names: a file, or one built into the binary.

@@ -74,8 +74,7 @@ impl McapCommand {
 /// What a recording's metadata says produced it, besides the graph: this binary, and the model
 /// the selector and the generator load when a node names none.
 pub fn provenance() -> Provenance {
-    let programs =
-        [graspflow_arm_selector::node::PROGRAM.name, graspflow_trajectory_generator::node::PROGRAM.name];
+    let programs = [graspflow_arm_selector::PROGRAM.name, graspflow_trajectory_generator::PROGRAM.name];
     let default_model = graspflow_learn::store::default_model_dir()
         .ok()
         .map(|dir| DefaultModel { dir, programs: programs.map(String::from).to_vec() });

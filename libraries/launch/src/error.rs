@@ -44,8 +44,8 @@ pub enum BuildError {
     UnknownProgram { role: &'static str, program: String, known: Vec<String> },
     #[error("the {role} program {program} declares no parameter {param:?}, which the launcher gives it")]
     UndeclaredParam { role: &'static str, program: String, param: String },
-    #[error("the recording file {path}: {source}")]
-    RecordFile { path: PathBuf, source: std::io::Error },
+    #[error("--record {}: {cause}", path.display())]
+    RecordFile { path: PathBuf, cause: std::io::Error },
     #[error("a free port for the replay's rendezvous: {0}")]
     ReplayEndpoint(std::io::Error),
     /// A replay that names no node the recording stands in for, with the nodes it could.
@@ -60,10 +60,10 @@ pub enum BuildError {
     },
     #[error("the recording holds none of the topics the kept nodes subscribe to (its topics: {recorded:?})")]
     NothingRecorded { recorded: Vec<String> },
-    #[error("shadow {text:?}: expected NODE.PARAM=VALUE")]
+    #[error("--shadow {text:?}: expected NODE.PARAM=VALUE")]
     ShadowSyntax { text: String },
-    #[error("shadow {text:?}: node {node:?} is not kept, so it has no shadow; the kept nodes: {kept:?}")]
+    #[error("--shadow {text:?}: node {node:?} is not kept, so it has no shadow; the kept nodes: {kept:?}")]
     ShadowNotKept { text: String, node: String, kept: Vec<String> },
-    #[error("shadow {text:?}: program {program} (node {node:?}) declares no parameter {param:?}; it takes: {takes:?}")]
+    #[error("--shadow {text:?}: program {program} (node {node:?}) declares no parameter {param:?}; it takes: {takes:?}")]
     ShadowParam { text: String, program: String, node: String, param: String, takes: Vec<&'static str> },
 }

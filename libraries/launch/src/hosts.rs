@@ -31,6 +31,15 @@ pub const OFFSET_WORDS: u32 = 8;
 /// other hosts running).
 const LAST_WORDS: usize = 3;
 
+/// Why this launcher could not join the other hosts' topic.
+#[derive(Debug, thiserror::Error)]
+enum JoinError {
+    #[error(transparent)]
+    Publisher(#[from] graspflow_transport::PublisherCreateError),
+    #[error(transparent)]
+    Subscriber(#[from] graspflow_transport::SubscriberCreateError),
+}
+
 /// What this launcher knows of another host.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HostSummary {
@@ -73,12 +82,10 @@ impl Hosts {
     pub fn start(bus: &BusConfig, rendezvous: &[String], host: &str, pipeline: &str) -> Option<Self> {
         let bus = Bus::new("graspflow-launch", launcher_client(bus, rendezvous));
         let topic = TopicConfig::new(HOSTS_TOPIC, Backend::Zenoh);
-        let joined =
-            bus.publisher::<LauncherStatus>(&topic).map_err(|e| e.to_string()).and_then(|publisher| {
-                let subscriber =
-                    bus.subscriber(&topic, QueuePolicy::Queue(256)).map_err(|e| e.to_string())?;
-                Ok((publisher, subscriber))
-            });
+        let joined = bus.publisher::<LauncherStatus>(&topic).map_err(JoinError::from).and_then(|publisher| {
+            let subscriber = bus.subscriber(&topic, QueuePolicy::Queue(256))?;
+            Ok((publisher, subscriber))
+        });
         match joined {
             Ok((publisher, subscriber)) => Some(Self {
                 _bus: bus,

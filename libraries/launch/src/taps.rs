@@ -59,7 +59,7 @@ pub(crate) fn add_recorder(
     host: Option<&str>,
 ) -> Result<(), BuildError> {
     let file = std::path::absolute(&record.file)
-        .map_err(|source| BuildError::RecordFile { path: record.file.clone(), source })?;
+        .map_err(|cause| BuildError::RecordFile { path: record.file.clone(), cause })?;
     add_trace_topic(graph);
     let topics = chosen_topics(graph, &record.topics)?;
     let params = serde_json::json!({"output": file, "metadata": record.provenance.metadata(graph)});

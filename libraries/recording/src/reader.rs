@@ -116,17 +116,36 @@ impl Recording {
 /// Chunks graspflow writes are a few megabytes; a larger claim is a damaged header.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
 
+/// Why a chunk's records were lost; the reader keeps it in [`Recording::damage`].
+#[derive(Debug, thiserror::Error)]
+enum ChunkError {
+    #[error("its header claims {0} bytes uncompressed")]
+    TooLarge(u64),
+    #[error("compression {0:?} is not one graspflow reads (zstd or none)")]
+    Compression(String),
+    #[error("zstd: {0}")]
+    Zstd(std::io::Error),
+    #[error("it holds {held} bytes uncompressed, not the {claimed} its header claims")]
+    Size { held: u64, claimed: u64 },
+    #[error("its records do not match its CRC")]
+    Crc,
+    #[error("{0}")]
+    Records(mcap::McapError),
+    #[error("the MCAP parser failed on it")]
+    ParserPanicked,
+}
+
 /// A chunk's records. The chunk is decompressed here, growing with what the data really holds
 /// (never reserving what a header claims), checked against its size and CRC, and parsed as a
 /// buffer of known length, which bounds every record length inside it: the mcap crate's own
 /// chunk reader reserves whatever a record inside claims, and a forged one aborts the process.
-fn read_chunk(header: ChunkHeader, data: &[u8]) -> Result<Vec<Record<'static>>, String> {
+fn read_chunk(header: ChunkHeader, data: &[u8]) -> Result<Vec<Record<'static>>, ChunkError> {
     if header.uncompressed_size > MAX_CHUNK_BYTES {
-        return Err(format!("its header claims {} bytes uncompressed", header.uncompressed_size));
+        return Err(ChunkError::TooLarge(header.uncompressed_size));
     }
     let content = decompress(&header, data)?;
     if header.uncompressed_crc != 0 && crc32fast::hash(&content) != header.uncompressed_crc {
-        return Err("its records do not match its CRC".into());
+        return Err(ChunkError::Crc);
     }
     let parse = || {
         LinearReader::sans_magic(&content)
@@ -134,31 +153,24 @@ fn read_chunk(header: ChunkHeader, data: &[u8]) -> Result<Vec<Record<'static>>, 
             .collect::<Result<Vec<_>, mcap::McapError>>()
     };
     match std::panic::catch_unwind(parse) {
-        Ok(records) => records.map_err(|err| err.to_string()),
-        Err(_) => Err("the MCAP parser failed on it".into()),
+        Ok(records) => records.map_err(ChunkError::Records),
+        Err(_) => Err(ChunkError::ParserPanicked),
     }
 }
 
-fn decompress(header: &ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+fn decompress(header: &ChunkHeader, data: &[u8]) -> Result<Vec<u8>, ChunkError> {
     let content = match header.compression.as_str() {
         "" => data.to_vec(),
         "zstd" => {
-            let decoder = zstd::stream::read::Decoder::new(data).map_err(|err| format!("zstd: {err}"))?;
+            let decoder = zstd::stream::read::Decoder::new(data).map_err(ChunkError::Zstd)?;
             let mut content = Vec::new();
-            decoder
-                .take(header.uncompressed_size + 1)
-                .read_to_end(&mut content)
-                .map_err(|err| format!("zstd: {err}"))?;
+            decoder.take(header.uncompressed_size + 1).read_to_end(&mut content).map_err(ChunkError::Zstd)?;
             content
         }
-        other => return Err(format!("compression {other:?} is not one graspflow reads (zstd or none)")),
+        other => return Err(ChunkError::Compression(other.to_string())),
     };
     if content.len() as u64 != header.uncompressed_size {
-        return Err(format!(
-            "it holds {} bytes uncompressed, not the {} its header claims",
-            content.len(),
-            header.uncompressed_size
-        ));
+        return Err(ChunkError::Size { held: content.len() as u64, claimed: header.uncompressed_size });
     }
     Ok(content)
 }

@@ -21,5 +21,5 @@ pub mod visuals;
 
 pub use chain::{Chain, ChainJoint, Description, DescriptionError, Revolute};
 pub use pepper::{default_urdf, Arm, ArmAngles, BodyJoint, Pepper, ARM_JOINTS};
-pub use tool::ToolPoint;
+pub use tool::{ToolPoint, UnknownToolPoint};
 pub use tree::LinkJoint;

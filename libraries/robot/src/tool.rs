@@ -43,13 +43,15 @@ impl fmt::Display for ToolPoint {
     }
 }
 
+/// A tool point name that is none of [`ToolPoint::ALL`].
+#[derive(Debug, thiserror::Error)]
+#[error("unknown tool point {0:?}: urdf_gripper, naoqi_hand or qibullet")]
+pub struct UnknownToolPoint(pub String);
+
 impl FromStr for ToolPoint {
-    type Err = String;
+    type Err = UnknownToolPoint;
 
     fn from_str(text: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|t| t.name() == text)
-            .ok_or_else(|| format!("unknown tool point {text:?}: urdf_gripper, naoqi_hand or qibullet"))
+        Self::ALL.into_iter().find(|t| t.name() == text).ok_or_else(|| UnknownToolPoint(text.to_string()))
     }
 }

@@ -7,11 +7,11 @@
 //! chosen 8-connected component above a minimum area, and a sub-pixel centroid from image moments
 //! weighted by how red each pixel of the blob and a ring around it is.
 //!
-//! Parameters (defaults, OpenCV's HSV scales: hue 0..180, saturation and value 0..255):
+//! [`DetectorConfig`] (defaults, OpenCV's HSV scales: hue 0..180, saturation and value 0..255):
 //! `hue_low_max` (10), `hue_high_min` (170), `saturation_min` (100), `value_min` (50),
 //! `min_area_px` (20), `choice` (`largest`, or `lowest`: the blob nearest the image bottom),
-//! `soft_floor` (20: redness, red minus max(green, blue), counted as none of the mark),
-//! `implementation` (`rust`, or `opencv` when built with the feature).
+//! `soft_floor` (20: redness, red minus max(green, blue), counted as none of the mark). The node's
+//! parameters, which fill it, are in `graspflow-marker-detector`.
 
 mod message;
 mod rust_impl;
@@ -34,14 +34,19 @@ pub enum BlobChoice {
     Lowest,
 }
 
+/// A blob choice that is neither `largest` nor `lowest`.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown blob choice {0:?}: largest or lowest")]
+pub struct UnknownBlobChoice(pub String);
+
 impl std::str::FromStr for BlobChoice {
-    type Err = String;
+    type Err = UnknownBlobChoice;
 
     fn from_str(text: &str) -> Result<Self, Self::Err> {
         match text {
             "largest" => Ok(Self::Largest),
             "lowest" => Ok(Self::Lowest),
-            other => Err(format!("unknown blob choice {other:?}: largest or lowest")),
+            other => Err(UnknownBlobChoice(other.to_string())),
         }
     }
 }

@@ -19,4 +19,5 @@
 pub mod node;
 mod selector;
 
+pub use node::{run, PROGRAM};
 pub use selector::{HeadTrack, Selector, SelectorConfig, Skip};

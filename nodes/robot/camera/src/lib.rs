@@ -21,6 +21,7 @@
 pub mod convert;
 pub mod folder;
 pub mod node;
+pub use node::{run, PROGRAM};
 
 #[cfg(feature = "opencv")]
 pub mod capture;

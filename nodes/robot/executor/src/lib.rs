@@ -42,5 +42,6 @@ pub mod validate;
 
 pub use executor::{Executor, ExecutorConfig, Output};
 pub use limits::{ArmLimits, JointLimit};
+pub use node::{run, PROGRAM};
 pub use plan::Plan;
 pub use validate::{validate, Rejection, ValidationConfig};

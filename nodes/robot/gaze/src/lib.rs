@@ -40,4 +40,5 @@ mod scan;
 
 pub use gaze::{Gaze, GazeConfig, GazeOutput};
 pub use head::{step_toward, HeadAngles, HeadCommandError, HeadLimits};
+pub use node::{run, PROGRAM};
 pub use scan::{scan_pattern, SCAN_STEP_RAD};

@@ -24,7 +24,18 @@ use graspflow_schemas::Message;
 use graspflow_sdk::{
     Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
 };
-use graspflow_vision::{to_message, BlobChoice, DetectorConfig, ImageView, MarkerDetector, RustDetector};
+use graspflow_vision::{
+    to_message, BlobChoice, DetectError, DetectorConfig, ImageError, ImageView, MarkerDetector, RustDetector,
+};
+
+/// Why one frame gave no detection (logged, and the frame skipped).
+#[derive(Debug, thiserror::Error)]
+enum FrameError {
+    #[error(transparent)]
+    Image(#[from] ImageError),
+    #[error(transparent)]
+    Detect(#[from] DetectError),
+}
 
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "marker_detector",
@@ -61,8 +72,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             }
         };
         let detection = ImageView::of(&frame)
-            .map_err(|err| err.to_string())
-            .and_then(|view| detector.detect(&view).map_err(|err| err.to_string()));
+            .map_err(FrameError::from)
+            .and_then(|view| detector.detect(&view).map_err(FrameError::from));
         match detection {
             Ok(detection) => {
                 seen += 1;

@@ -24,3 +24,4 @@ mod generator;
 pub mod node;
 
 pub use generator::{GenerateError, Generated, Generator};
+pub use node::{run, PROGRAM};

@@ -19,3 +19,4 @@ pub mod bridge;
 pub mod node;
 
 pub use bridge::{parse_address, AddressError, Bridge, BridgeConfig, BridgeError};
+pub use node::{run, PROGRAM};

@@ -8,7 +8,7 @@
 //!   `torso` frame, plus a sphere list at the points).
 //! - Parameters (defaults): `urdf` (the committed Pepper), `tool` (`naoqi_hand`).
 //!
-//! They only read what the graph already publishes; no robot-side node reads what they write.
+//! It only reads what the graph already publishes; no robot-side node reads what it writes.
 
 use graspflow_robot::{default_urdf, Pepper, ToolPoint};
 use graspflow_schemas::foxglove_msgs::ImageAnnotations;
@@ -70,6 +70,7 @@ fn hand_path_of(ctx: &Context) -> Result<HandPath, NodeError> {
     let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| bad("urdf", err.to_string()))?;
     let tool: String = ctx.param_or("tool", ToolPoint::default().name().to_string())?;
-    let tool: ToolPoint = tool.parse().map_err(|err: String| bad("tool", err))?;
+    let tool: ToolPoint =
+        tool.parse().map_err(|err: graspflow_robot::UnknownToolPoint| bad("tool", err.to_string()))?;
     Ok(HandPath::new(pepper, tool))
 }

@@ -8,7 +8,7 @@
 //! - Parameters (defaults): `urdf` (the committed Pepper), `max_rate_hz` (30: joint states
 //!   beyond this rate are dropped, not queued), `latch_secs` (1.0), `stick_figure` (true).
 //!
-//! They only read what the graph already publishes; no robot-side node reads what they write.
+//! It only reads what the graph already publishes; no robot-side node reads what it writes.
 
 use graspflow_robot::visuals::with_stick_visuals;
 use graspflow_robot::{default_urdf, Description};

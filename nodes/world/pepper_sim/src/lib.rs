@@ -1,7 +1,6 @@
 //! **`pepper_sim`**: the simulated Pepper of `graspflow-sim` run in real time: its camera and
 //! joints published, set-points and trial requests applied as they arrive.
 //!
-//!
 //! | port | direction | type | what |
 //! |---|---|---|---|
 //! | `image` | out | `sensor_msgs/msg/Image` | 320x240 rgb8 bottom-camera frames at `fps` |
@@ -168,7 +167,9 @@ impl Sim {
         let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
         let pepper = Pepper::load(&urdf).map_err(|err| bad("urdf", err.to_string()))?;
         let tool_name: String = ctx.param_or("tool", ToolPoint::default().name().to_string())?;
-        let tool: ToolPoint = tool_name.parse().map_err(|err: String| bad("tool", err))?;
+        let tool: ToolPoint = tool_name
+            .parse()
+            .map_err(|err: graspflow_robot::UnknownToolPoint| bad("tool", err.to_string()))?;
         let seed: u64 = ctx.param_or("seed", 0)?;
         let compliance = Compliance {
             encoder_noise_rad: ctx.param_or("encoder_noise_rad", Compliance::default().encoder_noise_rad)?,

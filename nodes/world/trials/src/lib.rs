@@ -33,6 +33,7 @@ mod setup;
 mod tally;
 
 pub use map::{draw_success_map, MapError};
+pub use node::{run, PROGRAM};
 pub use setup::{plan_trials, PlacementMode, TrialSetup, EXTRAPOLATE_M, OVERLAP_BAND_M};
 pub use tally::{
     arm_name, percentile, Conditions, Outcome, Report, Tally, ABORTED, COLLISION, MISSED, NOT_FOUND,

@@ -343,7 +343,7 @@ fn settings(ctx: &Context) -> Result<Settings, NodeError> {
         Ok(Duration::from_secs_f64(ctx.param_or::<f64>(name, default)?.max(0.0)))
     };
     let placement: String = ctx.param_or("placement", "random".to_string())?;
-    let placement = placement.parse().map_err(|err: String| NodeError::Failed {
+    let placement = placement.parse().map_err(|err: crate::setup::UnknownPlacement| NodeError::Failed {
         node: ctx.id().to_string(),
         message: format!("parameter placement: {err}"),
     })?;

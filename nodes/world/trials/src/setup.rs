@@ -31,15 +31,20 @@ impl PlacementMode {
     }
 }
 
+/// A placement mode that is none of `random`, `grid`, `extrapolate`.
+#[derive(Debug, thiserror::Error)]
+#[error("{0:?} is not a placement (random | grid | extrapolate)")]
+pub struct UnknownPlacement(pub String);
+
 impl std::str::FromStr for PlacementMode {
-    type Err = String;
+    type Err = UnknownPlacement;
 
     fn from_str(text: &str) -> Result<Self, Self::Err> {
         match text {
             "random" => Ok(Self::Random),
             "grid" => Ok(Self::Grid),
             "extrapolate" => Ok(Self::Extrapolate),
-            other => Err(format!("{other:?} is not a placement (random | grid | extrapolate)")),
+            other => Err(UnknownPlacement(other.to_string())),
         }
     }
 }
