@@ -5,7 +5,7 @@
 use crate::record_cmds::{provenance, wait_for_rendezvous};
 use crate::running::Found;
 use anyhow::{bail, Result};
-use graspflow_launch::replay::{Replay, ReplayedTopic, StandIn};
+use graspflow_launch::replay::{Replay, StandIn};
 use graspflow_launch::{BuildError, LaunchError, LaunchPlan, RunSettings, RunSummary};
 use graspflow_recording::{Pace, Recording, RecordingWriter, ReplayOutcome, ReplayTopic};
 use std::collections::BTreeSet;
@@ -124,12 +124,7 @@ impl ReplayArgs {
             built => built?,
         };
         let topics = launch.replay.take().unwrap_or_default();
-        Ok(Plan {
-            inputs: topics.inputs.into_iter().map(replay_topic).collect(),
-            outputs: topics.outputs.into_iter().map(replay_topic).collect(),
-            shadow_pairs: topics.shadow_pairs,
-            launch,
-        })
+        Ok(Plan { inputs: topics.inputs, outputs: topics.outputs, shadow_pairs: topics.shadow_pairs, launch })
     }
 
     /// What to say when the command names neither `--keep` nor `--replace`.
@@ -206,10 +201,6 @@ struct Plan {
     outputs: Vec<ReplayTopic>,
     /// With `--shadow`: each kept output topic and its shadow's.
     shadow_pairs: Vec<(String, String)>,
-}
-
-fn replay_topic(topic: ReplayedTopic) -> ReplayTopic {
-    ReplayTopic { topic: topic.config, info: topic.info, beside: topic.beside }
 }
 
 /// The graph's run, on a thread of its own; a graph that ended (or never started) ends the

@@ -5,7 +5,7 @@
 
 use crate::error::BuildError;
 use crate::graph::{Executable, Graph, GraphNode};
-use graspflow_schemas::TypeInfo;
+use graspflow_recording::ReplayTopic;
 use graspflow_sdk::{ProgramInfo, Trigger};
 use graspflow_transport::TopicConfig;
 use std::collections::BTreeSet;
@@ -39,19 +39,11 @@ pub enum StandIn {
 pub struct ReplayTopics {
     /// What the recording feeds: topics the kept nodes read that a node it stands in for (or the
     /// world outside) published.
-    pub inputs: Vec<ReplayedTopic>,
+    pub inputs: Vec<ReplayTopic>,
     /// What the kept nodes publish.
-    pub outputs: Vec<ReplayedTopic>,
+    pub outputs: Vec<ReplayTopic>,
     /// With a shadow: each kept output topic and its shadow's.
     pub shadow_pairs: Vec<(String, String)>,
-}
-
-#[derive(Clone, Debug)]
-pub struct ReplayedTopic {
-    pub config: TopicConfig,
-    pub info: &'static TypeInfo,
-    /// A shadow's output: the kept output it stands beside.
-    pub beside: Option<String>,
 }
 
 /// Turns `graph` into the replay's: the nodes `replay` keeps (and their shadows), fed by the
@@ -136,7 +128,7 @@ fn split(
     replay: &Replay,
     replaced: &BTreeSet<String>,
     shadow_pairs: &[(String, String)],
-) -> Result<(Vec<ReplayedTopic>, Vec<ReplayedTopic>), BuildError> {
+) -> Result<(Vec<ReplayTopic>, Vec<ReplayTopic>), BuildError> {
     let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
     let (payloads, file) = (crate::taps::max_payloads(graph), graph.file.clone());
     for (name, topic) in &mut graph.topics {
@@ -152,7 +144,7 @@ fn split(
             config.max_payload_bytes = *max;
         }
         let beside = shadow_pairs.iter().find(|(_, shadow)| shadow == name).map(|(kept, _)| kept.clone());
-        let entry = ReplayedTopic { config, info, beside };
+        let entry = ReplayTopic { topic: config, info, beside };
         if fed && wanted && !topic.subscribers.is_empty() && replay.recorded.contains(name) {
             topic.publisher = None;
             inputs.push(entry);

@@ -120,9 +120,8 @@ fn a_replay_runs_the_kept_nodes_apart_fed_by_the_recording() {
     assert_eq!(plan.graph.name, "chain-replay");
     assert!(plan.graph.bus.prefix.starts_with("fixture-chain-replay-"), "{}", plan.graph.bus.prefix);
     let topics = plan.replay.expect("replay topics");
-    let names = |t: &[graspflow_launch::replay::ReplayedTopic]| {
-        t.iter().map(|t| t.config.name.clone()).collect::<Vec<_>>()
-    };
+    let names =
+        |t: &[graspflow_recording::ReplayTopic]| t.iter().map(|t| t.topic.name.clone()).collect::<Vec<_>>();
     assert_eq!(
         (names(&topics.inputs), names(&topics.outputs)),
         (vec!["/count".to_string()], vec!["/relayed".to_string()])
