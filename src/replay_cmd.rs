@@ -264,7 +264,7 @@ fn compare_shadow(
         return Ok(());
     }
     let pepper = graspflow_robot::Pepper::load_default()?;
-    let diffs = crate::shadow::compare(&outcome.outputs, &plan.shadow_pairs, &pepper);
+    let diffs = graspflow_training::shadow::compare(&outcome.outputs, &plan.shadow_pairs, &pepper);
     print!("{}", crate::shadow::render(&diffs, &args.shadow));
     summary["shadow"] = crate::shadow::to_json(&diffs);
     Ok(())

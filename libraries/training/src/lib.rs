@@ -9,7 +9,8 @@
 //! sequence-to-sequence (`seq2seq/`) and without the held-out table positions
 //! (`heldout_positions/`). [`train`] writes one, training its networks several at once
 //! ([`networks`]); [`eval`] measures it into [`metrics`], [`by_position`] groups the errors by
-//! table position and [`report`] writes the figures and `report.md`.
+//! table position and [`report`] writes the figures and `report.md`. [`shadow`] compares a shadow
+//! replay's outputs with the kept node's.
 //!
 //! Errors are one enum per operation, each naming the file or field; a cause is part of the
 //! message and not also returned by `source()`, so the binary's `{err:#}` and a node's logged
@@ -29,6 +30,7 @@ pub mod networks;
 mod plots;
 mod progress;
 pub mod report;
+pub mod shadow;
 pub mod train;
 mod training_figure;
 pub mod views;
