@@ -6,10 +6,12 @@
 //! the labelling run in a window around each raw component large enough to be the mark, and the
 //! centroid around the chosen blob, so the rest of the work follows the blob.
 
+mod colour;
 mod patch;
 mod runs;
 
 use crate::{BlobChoice, DetectError, Detection, DetectorConfig, ImageView, MarkerDetector, RING_PX};
+pub use colour::hsv;
 use patch::{Blob, Patch};
 use runs::{Component, Run};
 
@@ -75,32 +77,6 @@ impl MarkerDetector for RustDetector {
     fn config(&self) -> &DetectorConfig {
         &self.config
     }
-}
-
-/// Hue (OpenCV's 0..180 scale), saturation and value (0..255) of one rgb8 pixel.
-pub fn hsv(r: u8, g: u8, b: u8) -> (f32, u8, u8) {
-    let (max, min) = (r.max(g).max(b), r.min(g).min(b));
-    let saturation = if max > 0 { (255.0 * f32::from(max - min) / f32::from(max)).round() as u8 } else { 0 };
-    (hue(r, g, b), saturation, max)
-}
-
-/// The hue alone, on OpenCV's 0..180 scale.
-fn hue(r: u8, g: u8, b: u8) -> f32 {
-    let (r, g, b) = (f32::from(r), f32::from(g), f32::from(b));
-    let max = r.max(g).max(b);
-    let delta = max - r.min(g).min(b);
-    if delta == 0.0 {
-        return 0.0;
-    }
-    let hue_deg = if max == r {
-        60.0 * (g - b) / delta
-    } else if max == g {
-        120.0 + 60.0 * (b - r) / delta
-    } else {
-        240.0 + 60.0 * (r - g) / delta
-    };
-    let hue_deg = if hue_deg < 0.0 { hue_deg + 360.0 } else { hue_deg };
-    hue_deg / 2.0
 }
 
 fn choose(blobs: &[Blob], config: &DetectorConfig) -> Option<Blob> {

@@ -1,7 +1,7 @@
 //! The threshold as horizontal runs of red pixels, and the raw 8-connected components of those
 //! runs: the only passes over the whole frame, and neither writes a frame-sized buffer.
 
-use super::hue;
+use super::colour::hue;
 use crate::{DetectorConfig, ImageView};
 
 /// Red pixels `x0..x1` of row `y`.
