@@ -1,12 +1,13 @@
 //! `graspflow collect`, `train` and `eval`: the arguments, and what they print; the learning and
 //! its evaluation are `graspflow_training`'s.
 
+use crate::sim_collect;
 use anyhow::{bail, Result};
 use graspflow_learn::augment::Perturbation;
 use graspflow_learn::svm::SvmConfig;
 use graspflow_learn::train::{machine_threads, Schedule, TrainConfig};
-use graspflow_training::train::{add_comparisons, train_model, TrainOptions};
-use graspflow_training::{by_position, collect, eval, report};
+use graspflow_training::train::{add_comparisons, recorded, train_model, TrainOptions};
+use graspflow_training::{by_position, eval, report};
 use std::path::PathBuf;
 
 /// Record demonstrations from the simulator into an MCAP file (images, head states, grasps).
@@ -23,7 +24,7 @@ pub struct CollectArgs {
 
 impl CollectArgs {
     pub fn run(self) -> Result<()> {
-        let written = collect::collect_to_file(&self.output, self.images, self.seed)?;
+        let written = sim_collect::collect_to_file(&self.output, self.images, self.seed)?;
         println!("{written}");
         Ok(())
     }
@@ -106,14 +107,17 @@ pub struct TrainCli {
 impl TrainCli {
     pub fn run(self) -> Result<()> {
         self.check()?;
-        let add_comparisons_only = self.add_comparisons;
+        let (add_comparisons_only, images) = (self.add_comparisons, self.images);
+        let demos_file = self.demos.clone();
         let options = self.options();
         if add_comparisons_only {
-            add_comparisons(&options)?;
-        } else {
-            train_model(&options)?;
+            return Ok(add_comparisons(&options)?);
         }
-        Ok(())
+        let demos = match demos_file {
+            Some(path) => recorded(&path)?,
+            None => sim_collect::collect_from_sim(images, options.seed)?,
+        };
+        Ok(train_model(&options, demos)?)
     }
 
     /// Refuses values training cannot run with, before anything is collected or written.
@@ -155,9 +159,8 @@ impl TrainCli {
         let config = self.config();
         TrainOptions {
             out: self.out,
-            demos: self.demos,
-            images: self.images,
             seed: self.seed,
+            positions_y_m: sim_collect::positions_y_m(),
             test_fraction: self.test_fraction,
             config,
             svm: SvmConfig { c: self.svm_c, gamma: self.svm_gamma },

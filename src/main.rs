@@ -18,6 +18,7 @@ mod replay_cmd;
 mod running;
 mod shadow;
 mod sim_cmds;
+mod sim_collect;
 mod topic;
 mod trace_cmd;
 

@@ -145,6 +145,18 @@ fn edges(packages: &[Package], with_dev: bool) -> Vec<(&Package, &Package)> {
     deps.filter_map(|(from, dep)| Some((from, *index.get(dep.name.as_str())?))).collect()
 }
 
+/// Crates other than the simulator's own side (world-side crates and the command line) that
+/// depend on the simulator: whoever can see it can see the world's ground truth.
+fn sees_simulator(packages: &[Package]) -> Vec<String> {
+    edges(packages, false)
+        .into_iter()
+        .filter(|(from, to)| {
+            is_world_side(&to.folder) && !is_world_side(&from.folder) && !from.folder.is_empty()
+        })
+        .map(|(from, to)| format!("{} ({}) depends on world-side {}", from.name, from.folder, to.name))
+        .collect()
+}
+
 fn library_on_node(packages: &[Package]) -> Vec<String> {
     edges(packages, false)
         .into_iter()
@@ -470,6 +482,11 @@ fn no_robot_side_crate_links_a_world_side_one() {
 }
 
 #[test]
+fn only_the_simulators_side_depends_on_it() {
+    assert_none("a crate outside the simulator's side depends on it", sees_simulator(&workspace()));
+}
+
+#[test]
 fn no_library_depends_on_a_node_crate() {
     assert_none("a library depends on a node crate", library_on_node(&workspace()));
 }
@@ -541,6 +558,10 @@ fn the_checks_report_forbidden_edges() {
     assert_eq!(
         library_on_node(&packages),
         ["library graspflow-vision depends on node crate graspflow-gaze (nodes/robot/gaze)"]
+    );
+    assert_eq!(
+        sees_simulator(&packages),
+        ["graspflow-vision (libraries/vision) depends on world-side graspflow-sim"]
     );
     assert_eq!(on_root(&packages), ["graspflow-sim depends on the root package graspflow"]);
     assert_eq!(unknown_folders(&packages), ["graspflow-stray is in stray/crate/, a folder of no known kind"]);

@@ -9,6 +9,7 @@
 
 pub mod body;
 pub mod camera;
+pub mod collection;
 pub mod demonstrator;
 pub mod referee;
 pub mod render;

@@ -153,8 +153,8 @@ impl DemoWriter {
 
     pub fn write_view(&mut self, view: &View) -> Result<(), RecordError> {
         let header = Header::new(Time::from_nanos(self.stamp_nanos), "torso");
-        if self.last_position != Some(view.position) {
-            self.last_position = Some(view.position);
+        if self.last_position != Some(view.shown.position) {
+            self.last_position = Some(view.shown.position);
             self.write_demonstration(view, header.clone())?;
         }
         if let Some(entry) = self.manifest.demonstrations.last_mut() {
@@ -163,10 +163,11 @@ impl DemoWriter {
         self.write(HEAD_TOPIC, &head_state(header.clone(), view))?;
         let mut image = Image::rgb8(
             Header::new(header.stamp, "CameraBottom_optical_frame"),
-            view.frame.width,
-            view.frame.height,
+            view.image.width as u32,
+            view.image.height as u32,
         );
-        image.data.clone_from(&view.frame.rgb);
+        image.data.clear();
+        image.data.extend_from_slice(view.image.rgb);
         self.write(IMAGE_TOPIC, &image)?;
         self.stamp_nanos += VIEW_PERIOD_NANOS;
         Ok(())
@@ -174,7 +175,7 @@ impl DemoWriter {
 
     /// The first view of a demonstration: the demonstration itself, and its manifest entry.
     fn write_demonstration(&mut self, view: &View, header: Header) -> Result<(), RecordError> {
-        let demo = view.demonstration;
+        let demo = &view.shown;
         self.write(
             DEMONSTRATION_TOPIC,
             &demonstration_message(header, demo.arm, &demo.initial, &demo.final_angles),
@@ -227,7 +228,7 @@ fn head_state(header: Header, view: &View) -> JointState {
     JointState {
         header,
         name: vec!["HeadYaw".into(), "HeadPitch".into()],
-        position: vec![view.head_yaw_rad, view.head_pitch_rad],
+        position: vec![view.shown.head_yaw_rad, view.shown.head_pitch_rad],
         ..JointState::default()
     }
 }

@@ -1,6 +1,7 @@
 //! The paper's learning and its evaluation on demonstrations collected from the simulated Pepper
 //! (the scripted demonstrator, the rendered camera and the detector: (Cx, Cy) are detected, not
-//! taken from ground truth), either straight from the simulator ([`collect`]) or from a
+//! taken from ground truth), as [`views`] of demonstrations handed in by a collection (the
+//! simulator's is the command line's, so this crate never sees the simulated world) or read from a
 //! demonstrations recording ([`demos`]).
 //!
 //! A model folder ([`folder`]) holds the arm selector (`svm.json`), the two arms' generators
@@ -20,7 +21,6 @@
 //! `measure` and `metrics` by the evaluation and what shows it.
 
 pub mod by_position;
-pub mod collect;
 pub mod demos;
 pub mod eval;
 pub mod folder;
@@ -28,7 +28,7 @@ pub mod measure;
 pub mod metrics;
 pub mod networks;
 mod plots;
-mod progress;
+pub mod progress;
 pub mod report;
 pub mod shadow;
 pub mod train;

@@ -1,7 +1,6 @@
 //! `graspflow train`: collect, split, train the arm selector and both arms' generators, and the
 //! comparison networks of the paper's evaluation.
 
-use crate::collect::{collect_from_sim, CollectError};
 use crate::demos::{read_demos, DemosError};
 use crate::folder::{
     read_json, write_json, DatasetFile, JsonError, PositionSplit, HELDOUT_DIR, ORIGINAL_DIR, SEQ2SEQ_DIR,
@@ -14,15 +13,12 @@ use graspflow_learn::store;
 use graspflow_learn::svm::{ArmSelector, SvmConfig, SvmError};
 use graspflow_learn::train::TrainConfig;
 use graspflow_robot::Arm;
-use graspflow_sim::scene::marked_positions;
 use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
     #[error(transparent)]
     Demos(#[from] DemosError),
-    #[error(transparent)]
-    Collect(#[from] CollectError),
     #[error("creating {}: {cause}", path.display())]
     CreateDir { path: PathBuf, cause: std::io::Error },
     #[error(transparent)]
@@ -37,10 +33,10 @@ pub enum TrainError {
 #[derive(Debug)]
 pub struct TrainOptions {
     pub out: PathBuf,
-    /// A demonstrations recording to learn from instead of collecting from the simulator.
-    pub demos: Option<PathBuf>,
-    pub images: usize,
     pub seed: u64,
+    /// The lateral offset (m) of each demonstrated table position, in position order: which
+    /// positions the `heldout_positions/` networks hold out.
+    pub positions_y_m: Vec<f64>,
     pub test_fraction: f64,
     pub config: TrainConfig,
     pub svm: SvmConfig,
@@ -57,11 +53,19 @@ pub struct TrainOptions {
 /// between demonstrated places, as a random placement on the table is.
 const HELDOUT_PER_SIDE: usize = 2;
 
-/// Collects or reads the demonstrations, splits them, and trains the SVM, both arms' generators
-/// and (with `baselines`) the comparison networks into `out`.
-pub fn train_model(args: &TrainOptions) -> Result<(), TrainError> {
-    let (samples, missed, source) = demonstrations(args)?;
-    let dataset = dataset(samples, missed, source, args);
+/// Demonstrations to learn from: the samples, the frames without a detection and where they came
+/// from.
+#[derive(Debug)]
+pub struct Demonstrations {
+    pub samples: Vec<Sample>,
+    pub missed: usize,
+    pub source: String,
+}
+
+/// Splits the demonstrations and trains the SVM, both arms' generators and (with `baselines`) the
+/// comparison networks into `out`.
+pub fn train_model(args: &TrainOptions, demos: Demonstrations) -> Result<(), TrainError> {
+    let dataset = dataset(demos.samples, demos.missed, demos.source, args);
     std::fs::create_dir_all(&args.out)
         .map_err(|cause| TrainError::CreateDir { path: args.out.clone(), cause })?;
     write_json(&args.out.join("dataset.json"), &dataset)?;
@@ -84,23 +88,11 @@ pub fn train_model(args: &TrainOptions) -> Result<(), TrainError> {
     Ok(())
 }
 
-/// The samples, the frames without a detection and where they came from.
-fn demonstrations(args: &TrainOptions) -> Result<(Vec<Sample>, usize, String), TrainError> {
-    Ok(match &args.demos {
-        Some(path) => {
-            eprintln!("reading demonstrations from {}", path.display());
-            let (samples, missed) = read_demos(path)?;
-            (samples, missed, format!("recording {}", path.display()))
-        }
-        None => {
-            eprintln!(
-                "collecting {} demonstration images from the simulator (seed {})",
-                args.images, args.seed
-            );
-            let (samples, missed) = collect_from_sim(args.images, args.seed)?;
-            (samples, missed, "pepper_sim scripted demonstrator".to_string())
-        }
-    })
+/// The demonstrations of a recording (`graspflow collect`).
+pub fn recorded(path: &std::path::Path) -> Result<Demonstrations, DemosError> {
+    eprintln!("reading demonstrations from {}", path.display());
+    let (samples, missed) = read_demos(path)?;
+    Ok(Demonstrations { samples, missed, source: format!("recording {}", path.display()) })
 }
 
 /// Trains the comparison networks a model folder lacks, on its stored demonstrations; a folder
@@ -109,7 +101,7 @@ pub fn add_comparisons(args: &TrainOptions) -> Result<(), TrainError> {
     let path = args.out.join("dataset.json");
     let mut dataset: DatasetFile = read_json(&path)?;
     if dataset.heldout_positions.is_none() {
-        dataset.heldout_positions = Some(position_split(&dataset.samples, dataset.seed));
+        dataset.heldout_positions = Some(position_split(&dataset.samples, dataset.seed, &args.positions_y_m));
         write_json(&path, &dataset)?;
     }
     train_all(&dataset.samples, &baselines(&dataset, args, true), args.lanes)?;
@@ -119,11 +111,10 @@ pub fn add_comparisons(args: &TrainOptions) -> Result<(), TrainError> {
 
 /// Holds out table positions: on the marked grid, two inner ones per side; for a recording of other
 /// demonstrations, a sixth of them (at least one), drawn with `seed`.
-fn position_split(samples: &[Sample], seed: u64) -> PositionSplit {
+fn position_split(samples: &[Sample], seed: u64, positions_y_m: &[f64]) -> PositionSplit {
     let present: std::collections::BTreeSet<usize> = samples.iter().map(|s| s.position).collect();
-    let grid = marked_positions().len();
-    let positions = if present.iter().copied().eq(0..grid) {
-        heldout_positions(seed)
+    let positions = if present.iter().copied().eq(0..positions_y_m.len()) {
+        heldout_positions(seed, positions_y_m)
     } else {
         let mut pool: Vec<usize> = present.into_iter().collect();
         let mut rng = SplitMix(seed ^ 0x4e1d);
@@ -144,7 +135,7 @@ fn dataset(samples: Vec<Sample>, missed: usize, source: String, args: &TrainOpti
         train.len(),
         test.len()
     );
-    let heldout_positions = Some(position_split(&samples, args.seed));
+    let heldout_positions = Some(position_split(&samples, args.seed, &args.positions_y_m));
     DatasetFile {
         source,
         images: samples.len() + missed,
@@ -157,16 +148,15 @@ fn dataset(samples: Vec<Sample>, missed: usize, source: String, args: &TrainOpti
     }
 }
 
-fn heldout_positions(seed: u64) -> Vec<usize> {
-    let positions = marked_positions();
-    let abs_y: Vec<f64> = positions.iter().map(|p| p.y_m.abs()).collect();
+fn heldout_positions(seed: u64, positions_y_m: &[f64]) -> Vec<usize> {
+    let abs_y: Vec<f64> = positions_y_m.iter().map(|y| y.abs()).collect();
     let (narrowest, widest) = abs_y.iter().fold((f64::MAX, 0.0_f64), |(lo, hi), y| (lo.min(*y), hi.max(*y)));
     let inner = |i: &usize| abs_y[*i] > narrowest + 1e-9 && abs_y[*i] < widest - 1e-9;
     let mut rng = SplitMix(seed ^ 0x4e1d);
     let mut chosen = Vec::new();
     for left in [false, true] {
         let mut side: Vec<usize> =
-            (0..positions.len()).filter(|i| (positions[*i].y_m > 0.0) == left && inner(i)).collect();
+            (0..positions_y_m.len()).filter(|i| (positions_y_m[*i] > 0.0) == left && inner(i)).collect();
         for _ in 0..HELDOUT_PER_SIDE.min(side.len()) {
             chosen.push(side.swap_remove(rng.below(side.len())));
         }

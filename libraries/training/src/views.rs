@@ -1,21 +1,16 @@
-//! What one image of a demonstration shows, and how images become samples: shared by the
-//! collection from the simulator (`collect`) and the reading of a recording (`demos`).
+//! What one image of a demonstration shows, and how images become samples: shared by collections
+//! (the simulator's, through the command line) and the reading of a recording (`demos`).
 
 use graspflow_learn::dataset::Sample;
 use graspflow_learn::trajectory::Point;
 use graspflow_robot::Arm;
-use graspflow_sim::demonstrator::Demonstration;
-use graspflow_sim::render::Frame;
 use graspflow_vision::{DetectError, DetectorConfig, ImageView, MarkerDetector, RustDetector};
 
-/// One view of a demonstration: which demonstration, the head orientation and the frame.
+/// One view of a demonstration: what it shows and its rgb8 frame.
 #[derive(Debug)]
 pub struct View<'a> {
-    pub position: usize,
-    pub demonstration: &'a Demonstration,
-    pub head_yaw_rad: f64,
-    pub head_pitch_rad: f64,
-    pub frame: Frame,
+    pub shown: Shown,
+    pub image: ImageView<'a>,
 }
 
 /// What one image teaches, before its mark is detected.
