@@ -80,7 +80,18 @@ nodes:
   - id: executor
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {backend: naoqi, settle_secs: 0.0, close_hand_to: 0.02}
+    # The table, measured by the user in Pepper's torso frame (x forward, y left, z up, metres;
+    # the torso origin is 0.820 m above the floor with the legs straight): the top's height above
+    # that origin (the top's height above the floor minus 0.820) and its extent. The executor
+    # refuses any plan that brings a link of the arm within table_margin_m of it.
+    params:
+      backend: naoqi
+      settle_secs: 0.0
+      close_hand_to: 0.02
+      table_top_z_m: 0.010
+      table_x_m: [0.12, 0.70]
+      table_y_m: [-0.50, 0.50]
+      table_margin_m: 0.003
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}

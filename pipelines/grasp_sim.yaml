@@ -86,7 +86,15 @@ nodes:
   - id: executor
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {close_hand_to: 0.02, settle_secs: 0.0}
+    # The simulated table (what a user would measure on a real one): the executor refuses any
+    # plan that brings a link of the arm within table_margin_m of it.
+    params:
+      close_hand_to: 0.02
+      settle_secs: 0.0
+      table_top_z_m: 0.010
+      table_x_m: [0.12, 0.70]
+      table_y_m: [-0.50, 0.50]
+      table_margin_m: 0.003
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}

@@ -89,7 +89,12 @@ nodes:
     host: robot
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {close_hand_to: 0.02, settle_secs: 0.0}
+    params:
+      close_hand_to: 0.02
+      settle_secs: 0.0
+      table_top_z_m: 0.010
+      table_x_m: [0.12, 0.70]
+      table_y_m: [-0.50, 0.50]
     inputs:
       trajectory: {topic: /trajectory, queue: keep_latest}
       joint_states: {topic: /joint_states}

@@ -2,7 +2,9 @@
 
 use graspflow_robot::camera::Calibration;
 use graspflow_schemas::builtin_interfaces::{Duration, Time};
-use graspflow_schemas::geometry_msgs::{Point, Transform, TransformStamped, Vector3};
+use graspflow_schemas::geometry_msgs::{
+    Point, Pose, PoseStamped, Quaternion, Transform, TransformStamped, Vector3,
+};
 use graspflow_schemas::graspflow_msgs::*;
 use graspflow_schemas::sensor_msgs::{Image, JointState};
 use graspflow_schemas::std_msgs::{Bool, ColorRGBA, Header, StringMsg};
@@ -53,12 +55,19 @@ pub fn examples() -> Result<Vec<(&'static str, Vec<u8>)>, EncodeError> {
         one(Bool { data: true })?,
         one(StringMsg { data: "<robot name=\"pepper\"><link name=\"torso\"/></robot>".into() })?,
         one(transforms())?,
+        one(cube_pose())?,
         one(Calibration::PEPPER_BOTTOM.camera_info(header()))?,
         one(hand_path())?,
         one(graspflow_visualization::annotate(&detection()))?,
         one(trace_events())?,
         one(launcher_status())?,
     ])
+}
+
+fn cube_pose() -> PoseStamped {
+    let position = Point { x: 0.25, y: 0.1, z: 0.0275 };
+    let orientation = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
+    PoseStamped { header: Header::new(Time::now(), "torso"), pose: Pose { position, orientation } }
 }
 
 fn one<T: Message>(message: T) -> Result<(&'static str, Vec<u8>), EncodeError> {

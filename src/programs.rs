@@ -23,6 +23,7 @@ pub const PROGRAMS: &[Program] = &[
     program!(graspflow_counter::PROGRAM, graspflow_counter::run),
     program!(graspflow_sink::PROGRAM, graspflow_sink::run),
     program!(graspflow_pepper_sim::PROGRAM, graspflow_pepper_sim::run),
+    program!(graspflow_qibullet::PROGRAM, graspflow_qibullet::run),
     program!(graspflow_camera::PROGRAM, graspflow_camera::run),
     program!(graspflow_marker_detector::PROGRAM, graspflow_marker_detector::run),
     program!(graspflow_arm_selector::PROGRAM, graspflow_arm_selector::run),

@@ -280,3 +280,38 @@ fn every_committed_pipeline_validates() {
     }
     assert!(checked >= 5, "only {checked} pipelines found");
 }
+
+/// The executor's table, broken two ways in a copy of the main pipeline: each refused with the
+/// file, line and column of the value.
+#[test]
+fn a_table_of_negative_size_or_not_a_number_is_refused_where_it_is_written() {
+    let s = Scenario::new("table");
+    let main = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipelines/grasp_sim.yaml"))
+        .expect("grasp_sim.yaml");
+    assert!(main.contains("table_x_m: [0.12, 0.70]") && main.contains("table_top_z_m: 0.010"));
+    // The YAML reader itself refuses a NaN, at its line and column; a reversed extent is the
+    // validator's to refuse.
+    let cases = [
+        (
+            "reversed.yaml",
+            main.replace("table_x_m: [0.12, 0.70]", "table_x_m: [0.70, 0.12]"),
+            "table_x_m",
+            "node executor: parameter table_x_m must be [lower, upper]",
+        ),
+        (
+            "nan.yaml",
+            main.replace("table_top_z_m: 0.010", "table_top_z_m: .nan"),
+            "table_top_z_m",
+            "non-finite float `.nan`",
+        ),
+    ];
+    for (name, text, param, why) in cases {
+        let line = text.lines().position(|l| l.contains(&format!("{param}:"))).expect("the line") + 1;
+        let file = s.write(name, &text);
+        let out = Command::new(GRASPFLOW).arg("validate").arg(&file).output().expect("validate");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        let place = format!("{name}:{line}:");
+        assert!(err.contains(&place) && err.contains(why), "{name}: expected {place} and {why:?}: {err}");
+    }
+}

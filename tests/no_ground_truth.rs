@@ -1,5 +1,6 @@
 //! The robot side knows only what a real robot could: on every shipped pipeline, the simulated
-//! world's ground truth (`SimScene`) reaches the simulator and the trials harness alone, the grasp
+//! world's ground truth (`SimScene`, the cube's true pose) reaches the worlds, the trials harness,
+//! the recorder and viewers alone, the grasp
 //! command says nothing about where, the simulator's scene markers reach viewers only, and the
 //! arm acts only on the gaze's ready views. Gaze
 //! parameters outside Pepper's head limits are refused when the file is validated.
@@ -24,7 +25,7 @@ fn only_the_simulator_and_the_trials_harness_see_the_scene() {
             for (port, input) in &node.inputs {
                 if input.msg_type == SimScene::TYPE_NAME {
                     assert!(
-                        program.contains("pepper_sim") || program.contains("trials"),
+                        ["pepper_sim", "qibullet", "trials"].iter().any(|world| program.contains(world)),
                         "{}: node {} ({program}) subscribes to the ground truth on {port}",
                         file.display(),
                         node.id
@@ -56,6 +57,26 @@ fn the_simulators_scene_markers_reach_viewers_only() {
             }
         }
     }
+}
+
+#[test]
+fn the_cubes_true_pose_reaches_recorders_and_viewers_only() {
+    let mut seen = 0;
+    for file in shipped() {
+        let graph = load(&file, &[], &catalog()).unwrap_or_else(|err| panic!("{err}"));
+        let Some(topic) = graph.topics.get("/world/cube_pose") else { continue };
+        seen += 1;
+        for subscriber in &topic.subscribers {
+            let node = graph.nodes.iter().find(|n| &n.id == subscriber).expect("subscriber");
+            let program = format!("{:?}", node.executable);
+            assert!(
+                program.contains("recorder") || program.contains("foxglove_bridge"),
+                "{}: node {subscriber} ({program}) reads the cube's true pose",
+                file.display()
+            );
+        }
+    }
+    assert!(seen >= 1, "no shipped pipeline publishes /world/cube_pose");
 }
 
 #[test]

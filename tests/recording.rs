@@ -54,6 +54,34 @@ fn ensure_python_readers() {
     }
 }
 
+/// The recording's arm, judged by `tests/python/arm_over_table.py`: forward kinematics by
+/// `yourdfpy` from the committed URDF over the recorded `/joint_states`, against the recorded
+/// table marker. Returns its JSON verdict and whether it found every arm point above the table.
+fn arm_over_table(recording: &Path) -> (serde_json::Value, bool) {
+    ensure_python_readers();
+    let have = Command::new("python3").args(["-c", "import yourdfpy"]).status();
+    if !have.is_ok_and(|s| s.success()) {
+        let status = Command::new("python3").args(["-m", "pip", "install", "--quiet", "yourdfpy"]).status();
+        assert!(status.is_ok_and(|s| s.success()), "pip install yourdfpy failed");
+    }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/arm_over_table.py");
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/models/pepper/pepper.urdf");
+    let out = Command::new("python3").arg(script).arg(recording).arg(urdf).output().expect("python3");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let verdict = serde_json::from_str(stdout.trim())
+        .unwrap_or_else(|_| panic!("{stdout}\n{}", String::from_utf8_lossy(&out.stderr)));
+    (verdict, out.status.success())
+}
+
+#[test]
+fn the_committed_recording_keeps_every_arm_point_above_the_table() {
+    let demo = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/recordings/grasp_sim_demo.mcap"));
+    let (verdict, above) = arm_over_table(demo);
+    assert!(above, "{verdict}");
+    assert!(verdict["joint_states"].as_u64().unwrap_or(0) > 100, "{verdict}");
+    assert!(verdict["lowest_over_table_m"].as_f64().is_some_and(|m| m > 0.0), "{verdict}");
+}
+
 #[test]
 fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
     let (prefix, dir) = scratch("record-replay");
@@ -85,6 +113,9 @@ fn a_recorded_sim_run_replays_in_lockstep_identically_and_reads_elsewhere() {
     let second = replay(&recording, &pipeline, &runs, &["--against", path(&dir.join("replay1.mcap"))]);
     assert_eq!(second["differences"], 0, "the second replay equals the first: {second}");
     assert_eq!(second["compared"], first["outputs"], "{second}");
+
+    let (verdict, above) = arm_over_table(&recording);
+    assert!(above, "a recorded arm point inside the table: {verdict}");
 
     ensure_python_readers();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/read_mcap.py");

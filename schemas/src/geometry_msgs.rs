@@ -1,6 +1,7 @@
 //! `geometry_msgs`: points, vectors, rotations, poses and transforms.
 
 use crate::std_msgs::Header;
+use crate::Message;
 use serde::{Deserialize, Serialize};
 
 /// ROS 2 `geometry_msgs/msg/Point`; the frame and unit are those of the field that holds it.
@@ -39,6 +40,25 @@ impl Default for Quaternion {
 pub struct Pose {
     pub position: Point,
     pub orientation: Quaternion,
+}
+
+/// ROS 2 `geometry_msgs/msg/PoseStamped`: a pose in `header.frame_id`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    pub header: Header,
+    pub pose: Pose,
+}
+
+impl Message for PoseStamped {
+    const TYPE_NAME: &'static str = "geometry_msgs/msg/PoseStamped";
+    const DEFINITION: &'static str = concat!(
+        pose_stamped_msg!(),
+        dependency!("std_msgs/Header", header_msg!()),
+        dependency!("builtin_interfaces/Time", time_msg!()),
+        dependency!("geometry_msgs/Pose", pose_msg!()),
+        dependency!("geometry_msgs/Point", point_msg!()),
+        dependency!("geometry_msgs/Quaternion", quaternion_msg!()),
+    );
 }
 
 /// ROS 2 `geometry_msgs/msg/Transform`: the child frame in the parent frame, metres.

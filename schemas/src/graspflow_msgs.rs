@@ -140,12 +140,13 @@ pub struct GraspResult {
     pub success: bool,
     /// [`ARM_LEFT`] or [`ARM_RIGHT`].
     pub arm: u8,
-    /// Hand tool point to cube centre when the hand closed.
+    /// Hand tool point to the cube's grasp point (3 mm above its centre) when the hand closed.
     pub hand_error_mm: f64,
     /// Its part in the table's plane, and along the vertical.
     pub lateral_error_mm: f64,
     pub vertical_error_mm: f64,
-    /// Lowest point of hand and forearm above the table top during the motion.
+    /// The nearest any link of the arm (shoulder to fingertips) came to the table top during the
+    /// trial; negative inside it.
     pub table_clearance_mm: f64,
     /// The named tool point the error is measured at.
     pub tool_point: String,
@@ -177,9 +178,11 @@ pub struct TrajectoryTiming {
     pub arm: u8,
     pub inference_secs: f64,
     pub frame_to_trajectory_secs: f64,
-    /// Generated joint values bounded to the trained range; non-zero flags an extrapolating model.
+    /// Generated joint values outside the trained range (published as generated); non-zero flags
+    /// an extrapolating model.
     pub clamped_values: u32,
-    /// Generated points whose elbow roll was projected inside the anti-collision range.
+    /// Generated points whose elbow roll is outside the anti-collision range (published as
+    /// generated: the executor corrects or refuses them).
     pub projected_points: u32,
 }
 

@@ -2,8 +2,8 @@
 //! (pipeline files, topic taps, recordings).
 
 use crate::{
-    foxglove_msgs, graspflow_msgs, sensor_msgs, std_msgs, tf2_msgs, trajectory_msgs, visualization_msgs,
-    DecodeError, Message,
+    foxglove_msgs, geometry_msgs, graspflow_msgs, sensor_msgs, std_msgs, tf2_msgs, trajectory_msgs,
+    visualization_msgs, DecodeError, Message,
 };
 
 /// What a tool needs to know of a message type it only knows by name.
@@ -33,7 +33,7 @@ macro_rules! type_infos {
 }
 
 /// All message types graspflow knows.
-pub static ALL_TYPES: [TypeInfo; 20] = type_infos![
+pub static ALL_TYPES: [TypeInfo; 21] = type_infos![
     std_msgs::Header,
     std_msgs::Bool,
     sensor_msgs::Image,
@@ -49,6 +49,7 @@ pub static ALL_TYPES: [TypeInfo; 20] = type_infos![
     graspflow_msgs::ExecutionStatus,
     std_msgs::StringMsg,
     tf2_msgs::TFMessage,
+    geometry_msgs::PoseStamped,
     sensor_msgs::CameraInfo,
     visualization_msgs::Marker,
     foxglove_msgs::ImageAnnotations,
@@ -129,6 +130,10 @@ macro_rules! with_message_type {
             }
             "tf2_msgs/msg/TFMessage" => {
                 type $T = $crate::tf2_msgs::TFMessage;
+                $body
+            }
+            "geometry_msgs/msg/PoseStamped" => {
+                type $T = $crate::geometry_msgs::PoseStamped;
                 $body
             }
             "sensor_msgs/msg/CameraInfo" => {

@@ -27,6 +27,11 @@ macro_rules! pose_msg {
         "Point position\nQuaternion orientation\n"
     };
 }
+macro_rules! pose_stamped_msg {
+    () => {
+        "std_msgs/Header header\nPose pose\n"
+    };
+}
 macro_rules! transform_msg {
     () => {
         "Vector3 translation\nQuaternion rotation\n"

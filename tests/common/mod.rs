@@ -48,6 +48,7 @@ pub fn isolated_grasp_sim(dir: &Path, prefix: &str) -> PathBuf {
 pub fn catalog() -> Vec<graspflow_sdk::ProgramInfo> {
     vec![
         graspflow_pepper_sim::PROGRAM,
+        graspflow_qibullet::PROGRAM,
         graspflow_camera::PROGRAM,
         graspflow_marker_detector::PROGRAM,
         graspflow_gaze::PROGRAM,

@@ -1,6 +1,7 @@
 //! The data files every graspflow binary ships with: Pepper's robot description
 //! (`models/pepper/pepper.urdf`) and the default model of the simulated Pepper
-//! (`models/pepper-sim`: the arm selector and the two arms' trajectory generators). They are
+//! (`models/pepper-sim`: the arm selector and the two arms' trajectory generators), and the
+//! qiBullet world program (`libraries/qibullet/`, which the `qibullet` node runs). They are
 //! embedded in the binary, so a `graspflow` from `cargo install --path .` or copied anywhere runs
 //! the main job without the checkout.
 //!
@@ -39,6 +40,16 @@ const MODEL: &[Embedded] = &[
 
 const MODEL_DIR: &str = "models/pepper-sim";
 
+/// qiBullet's world program with what it imports (its recipe, the NAOqi sidecar's checks) and the
+/// URDF whose joint limits it enforces, laid out as in the checkout.
+const QIBULLET_WORLD: &str = "libraries/qibullet/graspflow_qibullet.py";
+const QIBULLET: &[Embedded] = &[
+    (QIBULLET_WORLD, include_bytes!("../../qibullet/graspflow_qibullet.py")),
+    ("libraries/qibullet/grasp_recipe.py", include_bytes!("../../qibullet/grasp_recipe.py")),
+    ("libraries/naoqi/naoqi/graspflow_naoqi.py", include_bytes!("../../naoqi/naoqi/graspflow_naoqi.py")),
+    URDF,
+];
+
 /// DejaVu Sans (its licence beside it in `libraries/assets/fonts/`), for the figures programs draw.
 pub const DEJAVU_SANS: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
@@ -61,6 +72,11 @@ pub fn pepper_urdf() -> Result<PathBuf, AssetError> {
 /// The default model folder of the simulated Pepper.
 pub fn pepper_sim_model() -> Result<PathBuf, AssetError> {
     locate(MODEL_DIR, MODEL)
+}
+
+/// qiBullet's world program (`graspflow_qibullet.py`), run by the qibullet node.
+pub fn qibullet_world() -> Result<PathBuf, AssetError> {
+    locate(QIBULLET_WORLD, QIBULLET)
 }
 
 fn locate(relative: &str, files: &[Embedded]) -> Result<PathBuf, AssetError> {
@@ -101,7 +117,7 @@ fn uid() -> u32 {
 /// FNV-1a over every embedded file's path and bytes.
 fn content_hash() -> u64 {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for (path, bytes) in std::iter::once(&URDF).chain(MODEL) {
+    for (path, bytes) in std::iter::once(&URDF).chain(MODEL).chain(QIBULLET) {
         for byte in path.as_bytes().iter().chain(bytes.iter()) {
             hash = (hash ^ u64::from(*byte)).wrapping_mul(0x0100_0000_01b3);
         }

@@ -165,16 +165,14 @@ impl TrajectoryModel {
     }
 
     /// The 21-point trajectory from `start` for a mark seen at `features` {Cx, Cy, Hp, Hy}: `start`
-    /// itself, then the 20 generated points, de-normalised. Outputs are bounded to the range of
-    /// joint values the network was trained on: near a joint limit,
-    /// where demonstrations end at the limit itself, the network would otherwise extrapolate
-    /// past it.
+    /// itself, then the 20 generated points, de-normalised as the network gave them (nothing is
+    /// bounded here: whoever moves an arm checks them).
     pub fn generate(&self, features: &[f64; 4], start: &Point) -> [Point; POINTS] {
         self.generate_flagged(features, start).0
     }
 
-    /// [`Self::generate`], and how many generated joint values had to be bounded to the trained
-    /// range: a model that needs it often is extrapolating, which callers should report.
+    /// [`Self::generate`], and how many generated joint values fell outside the range the network
+    /// was trained on: a model that does that often is extrapolating, which callers report.
     pub fn generate_flagged(&self, features: &[f64; 4], start: &Point) -> ([Point; POINTS], usize) {
         let (input_norm, output_norm) = (&self.card.input_norm, &self.card.output_norm);
         let normalised = |point: &Point| -> [f32; INPUTS] {
@@ -182,12 +180,17 @@ impl TrajectoryModel {
             std::array::from_fn(|i| input_norm.apply(i, raw(i)) as f32)
         };
         let denormalised = |output: &[f32; JOINTS]| -> Point {
+            std::array::from_fn(|j| output_norm.invert(j, f64::from(output[j])))
+        };
+        // The sequence-to-sequence network feeds its output back in: kept inside the trained range
+        // there, as it was trained.
+        let fed_back = |output: &[f32; JOINTS]| -> Point {
             std::array::from_fn(|j| output_norm.invert_within(j, f64::from(output[j])))
         };
         let first = normalised(start);
         let generated = match self.card.architecture.mode {
             Mode::OneToMany => self.fused.forward(&first),
-            Mode::SequenceToSequence => self.fused.run(&first, |output| normalised(&denormalised(output))),
+            Mode::SequenceToSequence => self.fused.run(&first, |output| normalised(&fed_back(output))),
         };
         let clamped = generated
             .iter()

@@ -150,7 +150,7 @@ fn a_short_training_run_lowers_the_loss_and_the_saved_model_generates_the_same()
     let generated = loaded.generate(&samples[0].features(), &samples[0].initial);
     for (k, row) in candle_points.iter().enumerate() {
         for (j, value) in row.iter().enumerate() {
-            let from_candle = trained.output_norm.invert_within(j, f64::from(*value));
+            let from_candle = trained.output_norm.invert(j, f64::from(*value));
             assert!((generated[k + 1][j] - from_candle).abs() < 1e-5, "point {k} joint {j}");
         }
     }

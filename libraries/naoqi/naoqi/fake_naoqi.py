@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A fake NAOqi for tests: a libqi service directory with an `ALMotion` service that records every
-call (as JSON lines in --record) and moves its joints as told, so the sidecar can be tested
-without a robot.
+call (as JSON lines in --record) and moves its joints as told, and an `ALVideoDevice` whose bottom
+camera shows a gradient, so the sidecar can be tested without a robot.
 
   python3 fake_naoqi.py --listen tcp://127.0.0.1:19559 --record calls.jsonl
 """
@@ -45,6 +45,22 @@ class ALMotion:
         return [float(self.angles.get(name, 0.0)) for name in names]
 
 
+class ALVideoDevice:
+    """Frames as `getImageRemote` returns them: [width, height, layers, colour space, seconds,
+    microseconds, bytes, camera id, ...]."""
+
+    def subscribeCamera(self, name, camera, resolution, colour_space, fps):
+        assert (camera, resolution, colour_space) == (1, 1, 11), "the bottom camera, kQVGA, RGB"
+        return name + "_0"
+
+    # The bytes as a Latin-1 string: libqi's Python binding would send a bytes object as its repr.
+    FRAME = bytes((x + y) % 256 for y in range(240) for x in range(320) for _ in range(3)).decode("latin-1")
+
+    def getImageRemote(self, handle):
+        now = time.time()
+        return [320, 240, 3, 11, int(now), int(now % 1 * 1e6), self.FRAME, 1]
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--listen", default="tcp://127.0.0.1:19559")
@@ -53,6 +69,7 @@ def main():
     session = qi.Session()
     session.listenStandalone(args.listen)
     session.registerService("ALMotion", ALMotion(args.record))
+    session.registerService("ALVideoDevice", ALVideoDevice())
     print("fake-naoqi: ready", flush=True)
     while True:
         time.sleep(1)

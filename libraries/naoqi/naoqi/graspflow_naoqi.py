@@ -14,6 +14,12 @@ that user's) for newline-delimited JSON requests from the graspflow executor (or
       -> ALMotion.getAngles(names, True): the measured (sensor) angles
   {"op": "set_angles", "names": [...], "angles": [...], "fraction": f}
       -> ALMotion.setAngles(names, angles, f), non-blocking: the gaze node's head set-points
+  {"op": "image"}
+      -> ALVideoDevice.getImageRemote on the bottom camera (id 1) at 320x240 (kQVGA) RGB:
+         {"width", "height", "encoding": "rgb8", "data_b64"}
+  {"op": "camera_info"}
+      -> the bottom camera's calibration at 320x240: naoqi_driver's defaults (ALVideoDevice gives
+         none; pass --calibration FILE, a JSON object of the same fields, for the robot's own)
 
 Every request gets one reply line: {"ok": true, ...} or {"ok": false, "error": "..."}.
 Only trajectories the executor has validated reach this process; as a second line of defence it
@@ -21,10 +27,11 @@ checks them again against the robot description's joint limits and velocities (`
 refuses anything malformed, out of range or too fast, naming the joint, rather than passing it on.
 
   python3 graspflow_naoqi.py --naoqi tcp://<pepper-ip>:9559 [--listen /tmp/graspflow-naoqi/sidecar.sock]
-      [--urdf models/pepper/pepper.urdf] [--wake-up]
+      [--urdf models/pepper/pepper.urdf] [--wake-up] [--calibration camera.json]
 """
 
 import argparse
+import base64
 import json
 import os
 import socketserver
@@ -40,6 +47,14 @@ DEFAULT_URDF = os.path.join(HERE, "..", "..", "..", "models", "pepper", "pepper.
 DEFAULT_SOCKET = "/tmp/graspflow-naoqi/sidecar.sock"
 # Room for rounding between the executor's check and this one, radians.
 SLACK_RAD = 1e-6
+# ALVideoDevice: the bottom camera, kQVGA (320x240), RGB colour space, 30 fps.
+BOTTOM_CAMERA, K_QVGA, K_RGB, FPS = 1, 1, 11, 30
+# naoqi_driver's calibration of the bottom camera at 320x240 (not a per-robot one).
+DEFAULT_CALIBRATION = {
+    "width": 320, "height": 240, "fx": 278.236, "fy": 279.380, "cx": 156.194, "cy": 126.007,
+    "distortion": [-0.0481870, 0.0201858, 0.0030362, -0.0017224, 0.0],
+    "frame_id": "CameraBottom_optical_frame",
+}
 
 
 def joint_limits(urdf):
@@ -91,15 +106,34 @@ def angle_lists(request, limits):
 
 
 class Robot:
-    def __init__(self, url, wake_up, limits):
+    def __init__(self, url, wake_up, limits, calibration):
         self.limits = limits
+        self.calibration = calibration
         self.session = qi.Session()
         self.session.connect(url)
         self.motion = self.session.service("ALMotion")
         self.lock = threading.Lock()
         self.running = None
+        self.camera = None
         if wake_up:
             self.motion.wakeUp()
+
+    def image(self):
+        """The bottom camera's latest frame; the camera is subscribed on first use."""
+        with self.lock:
+            if self.camera is None:
+                self.video = self.session.service("ALVideoDevice")
+                self.camera = self.video.subscribeCamera("graspflow", BOTTOM_CAMERA, K_QVGA, K_RGB, FPS)
+        frame = self.video.getImageRemote(self.camera)
+        if not frame:
+            raise RuntimeError("ALVideoDevice gave no frame")
+        width, height, raw = int(frame[0]), int(frame[1]), frame[6]
+        # libqi hands a raw buffer to Python 3 as str or bytes, depending on its version.
+        data = raw.encode("latin-1") if isinstance(raw, str) else bytes(raw)
+        if len(data) != width * height * 3:
+            raise RuntimeError(f"ALVideoDevice gave {len(data)} bytes for {width}x{height} RGB")
+        return {"ok": True, "width": width, "height": height, "encoding": "rgb8",
+                "data_b64": base64.b64encode(data).decode()}
 
     def handle(self, request):
         op = request.get("op")
@@ -124,6 +158,10 @@ class Robot:
         if op == "angles":
             positions = self.motion.getAngles([str(n) for n in request["names"]], True)
             return {"ok": True, "positions": [float(p) for p in positions]}
+        if op == "image":
+            return self.image()
+        if op == "camera_info":
+            return {"ok": True, **self.calibration}
         raise ValueError(f"unknown op {op!r}")
 
 
@@ -167,14 +205,22 @@ def main():
     parser.add_argument("--listen", default=DEFAULT_SOCKET, help="the unix socket graspflow connects to")
     parser.add_argument("--urdf", default=DEFAULT_URDF, help="the robot description whose limits it enforces")
     parser.add_argument("--wake-up", action="store_true", help="call ALMotion.wakeUp() first")
+    parser.add_argument("--calibration", help="the bottom camera's calibration, JSON (naoqi_driver's defaults)")
     args = parser.parse_args()
     try:
         limits = joint_limits(args.urdf)
     except (OSError, ElementTree.ParseError, TypeError, ValueError) as err:
         sys.exit(f"graspflow-naoqi: cannot read the joint limits from {args.urdf}: {err}")
+    try:
+        calibration = dict(DEFAULT_CALIBRATION)
+        if args.calibration:
+            with open(args.calibration) as source:
+                calibration.update(json.load(source))
+    except (OSError, ValueError) as err:
+        sys.exit(f"graspflow-naoqi: cannot read the calibration {args.calibration}: {err}")
     owner_only_socket(args.listen)
     try:
-        robot = Robot(args.naoqi, args.wake_up, limits)
+        robot = Robot(args.naoqi, args.wake_up, limits, calibration)
     except Exception as err:
         sys.exit(f"graspflow-naoqi: cannot reach ALMotion at {args.naoqi}: {err}")
     serve(robot, args.listen)

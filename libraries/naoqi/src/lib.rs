@@ -1,8 +1,11 @@
 //! The NAOqi robot backend: a client of the Python sidecar (`naoqi/graspflow_naoqi.py`), which
 //! forwards validated trajectories to `ALMotion.angleInterpolation` on the robot, stops them with
-//! `killTasksUsingResources`, and reads the measured angles. One JSON line per request and reply,
-//! over a unix socket only the sidecar's user may open.
+//! `killTasksUsingResources`, reads the measured angles, and takes the bottom camera's frames and
+//! calibration from `ALVideoDevice`. One JSON line per request and reply, over a unix socket only
+//! the sidecar's user may open. qiBullet's world (`libraries/qibullet/`) speaks the same protocol.
 
+use base64::Engine;
+use graspflow_robot::camera::Calibration;
 use graspflow_sdk::{Context, NodeError};
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Write};
@@ -20,6 +23,14 @@ pub enum SidecarError {
     Io { address: String, op: &'static str, cause: String },
     #[error("NAOqi sidecar at {address}: {op} refused: {message}")]
     Refused { address: String, op: &'static str, message: String },
+}
+
+/// One camera frame as the sidecar gives it: row-major `rgb8`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SidecarFrame {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
 }
 
 /// Where the sidecar listens unless told otherwise (its `--listen`).
@@ -93,6 +104,45 @@ impl NaoqiSidecar {
         match positions {
             Some(positions) if Vec::len(&positions) == names.len() => Ok(positions),
             _ => Err(self.io("angles", format!("reply without {} positions: {reply}", names.len()))),
+        }
+    }
+
+    /// The bottom camera's latest frame (`ALVideoDevice.getImageRemote`).
+    pub fn image(&mut self) -> Result<SidecarFrame, SidecarError> {
+        let reply = self.request("image", &json!({"op": "image"}))?;
+        let size = |key: &str| reply[key].as_u64().and_then(|v| u32::try_from(v).ok());
+        let (Some(width), Some(height)) = (size("width"), size("height")) else {
+            return Err(self.io("image", "reply without width and height".into()));
+        };
+        if reply["encoding"] != "rgb8" {
+            return Err(self.io("image", format!("encoding {} is not rgb8", reply["encoding"])));
+        }
+        let data = reply["data_b64"].as_str().unwrap_or_default();
+        let rgb = base64::engine::general_purpose::STANDARD
+            .decode(data)
+            .map_err(|e| self.io("image", format!("data_b64: {e}")))?;
+        if rgb.len() != width as usize * height as usize * 3 {
+            return Err(self.io("image", format!("{} bytes for {width}x{height} rgb8", rgb.len())));
+        }
+        Ok(SidecarFrame { width, height, rgb })
+    }
+
+    /// The bottom camera's own calibration (pinhole and plumb-bob distortion).
+    pub fn camera_info(&mut self) -> Result<Calibration, SidecarError> {
+        let reply = self.request("camera_info", &json!({"op": "camera_info"}))?;
+        let number = |key: &str| reply[key].as_f64().filter(|v| v.is_finite());
+        let distortion: Vec<f64> = reply["distortion"]
+            .as_array()
+            .map_or_else(Vec::new, |a| a.iter().filter_map(Value::as_f64).collect());
+        let fields =
+            (number("width"), number("height"), number("fx"), number("fy"), number("cx"), number("cy"));
+        match (fields, <[f64; 5]>::try_from(distortion)) {
+            ((Some(w), Some(h), Some(fx), Some(fy), Some(cx), Some(cy)), Ok(distortion))
+                if fx > 0.0 && fy > 0.0 =>
+            {
+                Ok(Calibration { width: w as u32, height: h as u32, fx, fy, cx, cy, distortion })
+            }
+            _ => Err(self.io("camera_info", format!("not a calibration: {reply}"))),
         }
     }
 

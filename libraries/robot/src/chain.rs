@@ -108,8 +108,15 @@ impl Chain {
     /// The tip's pose in the root frame for the angles of the movable joints, in chain order;
     /// missing angles count as zero.
     pub fn root_from_tip(&self, angles_rad: &[f64]) -> Isometry3<f64> {
+        self.frames(angles_rad).last().map_or_else(Isometry3::identity, |(_, pose)| *pose)
+    }
+
+    /// Each joint's child frame in the root frame, with the joint's name, in chain order.
+    pub fn frames(&self, angles_rad: &[f64]) -> Vec<(&str, Isometry3<f64>)> {
         let mut angles = angles_rad.iter();
-        self.joints.iter().fold(Isometry3::identity(), |pose, joint| {
+        let mut pose = Isometry3::identity();
+        let mut frames = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
             let step = match &joint.motion {
                 None => joint.parent_from_joint,
                 Some(revolute) => {
@@ -117,7 +124,9 @@ impl Chain {
                     joint.parent_from_joint * UnitQuaternion::from_axis_angle(&revolute.axis, angle)
                 }
             };
-            pose * step
-        })
+            pose *= step;
+            frames.push((joint.name.as_str(), pose));
+        }
+        frames
     }
 }

@@ -6,6 +6,7 @@
 //! - [`Pepper`]: both arms to a named [`ToolPoint`] (`torso_from_hand`), and the bottom camera
 //!   (`torso_from_camera`). Frames: torso, x forward, y left, z up; metres and radians.
 //! - [`anticollision`]: NAOqi's elbow limits as a function of elbow yaw.
+//! - [`collision`]: every arm link as spheres, and their clearance to a box (a table, a cube).
 //! - [`ik`]: position IK of a tool point within joint and anti-collision limits.
 //! - [`LinkJoint`] and [`Description::link_joints`]: the whole joint tree, for a transform tree.
 //! - [`camera`]: the bottom camera's calibration; [`visuals`]: a stick figure for viewers.
@@ -13,6 +14,7 @@
 pub mod anticollision;
 pub mod camera;
 mod chain;
+pub mod collision;
 pub mod ik;
 mod pepper;
 mod tool;

@@ -16,6 +16,8 @@ pub enum ParamKind {
     /// A number from the first to the second bound, both included (a joint angle within its
     /// limits, a fraction).
     Range(f64, f64),
+    /// `[lower, upper]`: two finite numbers, the first below the second (an extent).
+    Interval,
 }
 
 impl ParamKind {
@@ -28,6 +30,7 @@ impl ParamKind {
             Self::PositiveNumber => value.as_f64().is_some_and(|v| v > 0.0 && v.is_finite()),
             Self::Count => value.as_u64().is_some(),
             Self::Range(min, max) => value.as_f64().is_some_and(|v| (*min..=*max).contains(&v)),
+            Self::Interval => interval(value).is_some(),
         }
     }
 
@@ -40,7 +43,19 @@ impl ParamKind {
             Self::PositiveNumber => "a number greater than 0".into(),
             Self::Count => "a whole number, 0 or more".into(),
             Self::Range(min, max) => format!("a number from {min} to {max}"),
+            Self::Interval => "[lower, upper]: two finite numbers, lower < upper".into(),
         }
+    }
+}
+
+/// `[lower, upper]` as [`ParamKind::Interval`] accepts it.
+fn interval(value: &serde_json::Value) -> Option<(f64, f64)> {
+    match value.as_array()?.as_slice() {
+        [lower, upper] => {
+            let (lower, upper) = (lower.as_f64()?, upper.as_f64()?);
+            (lower.is_finite() && upper.is_finite() && lower < upper).then_some((lower, upper))
+        }
+        _ => None,
     }
 }
 

@@ -29,7 +29,10 @@ pub struct DemonstratorConfig {
     pub hand_initial: f64,
     pub hand_final: f64,
     /// The posture the person prefers to grasp with, left arm (the right arm's is its mirror);
-    /// radians, `Arm::joint_names` order without the hand.
+    /// radians, `Arm::joint_names` order without the hand. The default keeps every link of the
+    /// arm, fingers closed, at least 7 mm above the table and every link but the fingers at least
+    /// 7 mm from the cube at the band's corners (found by
+    /// `cargo run --release -p graspflow-sim --example grasp_posture`).
     pub grasp_posture_rad: ArmAngles,
     /// Head orientations are drawn in these ranges, radians, keeping those that see the mark at
     /// least `view_margin_px` inside the image.
@@ -48,7 +51,7 @@ impl Default for DemonstratorConfig {
             initial_scatter_rad: 0.02,
             hand_initial: 0.3,
             hand_final: 0.9,
-            grasp_posture_rad: [0.8, 0.3, -0.3, -1.2, 0.0],
+            grasp_posture_rad: [0.03, 0.57, -0.14, -1.19, -0.05],
             head_yaw_rad: (-0.6, 0.6),
             head_pitch_rad: (-0.3, 0.5),
             view_margin_px: 15.0,
@@ -134,7 +137,7 @@ impl<'a> Demonstrator<'a> {
         arm: Arm,
         placement: &Placement,
     ) -> Result<[f64; ARM_JOINTS + 1], DemonstrationError> {
-        let target = placement.cube_centre() + self.scatter();
+        let target = placement.grasp_point() + self.scatter();
         let preferred = mirrored(arm, self.config.grasp_posture_rad);
         let angles =
             ik::solve_near(self.pepper, arm, self.config.tool, &target, &preferred).map_err(|source| {
@@ -178,15 +181,19 @@ impl<'a> Demonstrator<'a> {
     }
 }
 
-/// The demonstrated initial state: the rest posture with the arm raised a little in front, as a
-/// person starts guiding it, varied per session.
+/// The demonstrated initial state: the hand held up in front of the chest, above the table, from
+/// where a joint-space cubic to any marked position's grasp keeps every link at least 8 mm above
+/// the table, even from starts perturbed by +-0.2 rad on every joint, each of which is within the
+/// joint and elbow anti-collision limits (measured by
+/// `cargo run --release -p graspflow-sim --example start_clearance -- -0.1 0.3 -1.2 -1.1 0`);
+/// varied per session.
 fn initial_state(
     pepper: &Pepper,
     arm: Arm,
     config: &DemonstratorConfig,
     rng: &mut Rng,
 ) -> [f64; ARM_JOINTS + 1] {
-    let nominal = mirrored(arm, [1.0, 0.3, -1.0, -0.6, 0.0]);
+    let nominal = mirrored(arm, [-0.1, 0.3, -1.2, -1.1, 0.0]);
     let varied: ArmAngles = std::array::from_fn(|i| nominal[i] + config.initial_scatter_rad * rng.gaussian());
     let angles = ik::clamp(arm, &pepper.limits(arm), varied);
     let mut initial = [config.hand_initial; ARM_JOINTS + 1];

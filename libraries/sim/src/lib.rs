@@ -10,6 +10,7 @@
 pub mod body;
 pub mod camera;
 pub mod collection;
+pub mod contact;
 pub mod demonstrator;
 pub mod referee;
 pub mod render;

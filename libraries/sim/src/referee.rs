@@ -95,18 +95,25 @@ impl Referee {
     }
 }
 
-/// Success when the cube centre is inside the grasp envelope as the hand closes and no part of
-/// the arm went into the table on the way.
+/// Success when the cube's grasp point is inside the grasp envelope as the hand closes and no
+/// link of the arm went into the table or through the cube on the way.
 fn verdict(world: &World, trial: u32, arm: Arm) -> GraspResult {
-    let clearance_mm = world.clearance_m(arm) * 1000.0;
+    let clearance_mm = world.contact().clearance(arm).map_or(f64::NAN, |c| c.clearance_m * 1000.0);
     let Some(outcome) = world.outcome(arm) else {
         return failed(world, trial, arm.code(), FAILURE_MISSED, "no cube on the table".into());
     };
-    let (failure, reason) = if clearance_mm < 0.0 {
-        (FAILURE_COLLISION, format!("the arm went {:.1} mm into the table", -clearance_mm))
+    let (failure, reason) = if let Some(hit) = world.contact().collision(arm) {
+        let why = format!(
+            "{} went {:.1} mm into the {} at {:.2} s",
+            hit.link,
+            hit.depth_m * 1000.0,
+            hit.obstacle,
+            hit.at_secs
+        );
+        (FAILURE_COLLISION, why)
     } else if !outcome.success {
         let why = format!(
-            "the cube centre was {:.1} mm from the hand point across and {:.1} mm vertically as the hand closed",
+            "the cube's grasp point was {:.1} mm from the hand point across and {:.1} mm vertically as the hand closed",
             outcome.lateral_error_mm, outcome.vertical_error_mm
         );
         (FAILURE_MISSED, why)

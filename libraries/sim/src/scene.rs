@@ -7,6 +7,8 @@ use nalgebra::{Point3, Vector3};
 /// Table top height in the torso frame: 0.83 m above a floor 0.820 m below the torso.
 pub const TABLE_TOP_Z_M: f64 = 0.83 - 0.820;
 pub const CUBE_SIDE_M: f64 = 0.035;
+/// How far above the cube's centre the hand point grasps it (see [`Placement::grasp_point`]).
+pub const GRASP_ABOVE_CENTRE_M: f64 = 0.008;
 /// Side of the square red mark centred on the cube's top face.
 pub const MARK_SIDE_M: f64 = 0.02;
 /// The table's extent: x from the robot's side outwards, y across.
@@ -35,6 +37,12 @@ impl Placement {
 
     pub fn cube_centre(&self) -> Point3<f64> {
         Point3::new(self.x_m, self.y_m, self.table_top_z_m() + CUBE_SIDE_M / 2.0)
+    }
+
+    /// Where a hand grasps the cube: `GRASP_ABOVE_CENTRE_M` above its centre, so that the fingers,
+    /// closed round its middle, stay clear of the table.
+    pub fn grasp_point(&self) -> Point3<f64> {
+        self.cube_centre() + Vector3::new(0.0, 0.0, GRASP_ABOVE_CENTRE_M)
     }
 
     pub fn mark_centre(&self) -> Point3<f64> {

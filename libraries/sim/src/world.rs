@@ -2,11 +2,11 @@
 //! grasp. It advances only when stepped, so a test (or a recording) drives it deterministically.
 
 use crate::body::{Body, Compliance};
+use crate::contact::ContactJudge;
 use crate::render::{Frame, Lighting, Renderer};
 use crate::rng::Rng;
-use crate::scene::{Placement, CUBE_SIDE_M, TABLE_X_M, TABLE_Y_M};
-use graspflow_robot::{Arm, ArmAngles, Pepper, ToolPoint};
-use nalgebra::Point3;
+use crate::scene::{Placement, CUBE_SIDE_M};
+use graspflow_robot::{Arm, Pepper, ToolPoint};
 
 /// The hand's grasp envelope around the hand point: a closing hand holds the cube when its centre
 /// is at most this far from the hand point in the table's plane (the fingers then close on the
@@ -20,12 +20,6 @@ pub const ENVELOPE_VERTICAL_M: f64 = CUBE_SIDE_M / 2.0;
 /// once it is below `HAND_CLOSED_BELOW`; the demonstrations start at 0.3 and end at 0.9 open.
 pub const HAND_OPEN_ABOVE: f64 = 0.6;
 pub const HAND_CLOSED_BELOW: f64 = 0.25;
-/// The table top's thickness: a point of the arm inside it, over the table, is a collision.
-pub const TABLE_THICKNESS_M: f64 = 0.03;
-/// A point of the arm is judged against the table once it has been this far above the top: the
-/// first samples of a point rising from below the table would otherwise set the clearance.
-pub const RISEN_ABOVE_M: f64 = 0.005;
-
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldConfig {
     pub compliance: Compliance,
@@ -53,9 +47,10 @@ impl Default for WorldConfig {
 /// Where the hand was relative to the cube when it closed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
-    /// The cube centre inside the grasp envelope.
+    /// The cube's grasp point inside the grasp envelope.
     pub success: bool,
-    /// Hand point to cube centre, millimetres: all of it, in the table's plane, vertically.
+    /// Hand point to the cube's grasp point, millimetres: all of it, in the table's plane,
+    /// vertically.
     pub hand_error_mm: f64,
     pub lateral_error_mm: f64,
     pub vertical_error_mm: f64,
@@ -70,12 +65,9 @@ pub struct World {
     config: WorldConfig,
     rng: Rng,
     elapsed_secs: f64,
-    /// Lowest clearance of each arm's forearm and hand above the table top, over the table,
-    /// since [`World::reset_clearance`].
-    clearance_m: [f64; 2],
-    /// The highest each of each arm's [`arm_points`] has been above the table top since the
-    /// reset, once that is `RISEN_ABOVE_M` or more (`None` before).
-    peaks: [[Option<f64>; ARM_POINTS]; 2],
+    /// Every link against table and cube since [`World::reset_clearance`], at `judged_from_secs`.
+    contact: ContactJudge,
+    judged_from_secs: f64,
 }
 
 impl World {
@@ -90,8 +82,8 @@ impl World {
             config,
             rng,
             elapsed_secs: 0.0,
-            clearance_m: [f64::INFINITY; 2],
-            peaks: [[None; ARM_POINTS]; 2],
+            contact: ContactJudge::default(),
+            judged_from_secs: 0.0,
         }
     }
 
@@ -124,53 +116,29 @@ impl World {
     }
 
     /// Advances the body by `dt_secs` in steps of at most 5 ms, so the lag stays stable; after
-    /// each, the arms' clearance above the table.
+    /// each, every link of both arms is judged against the table and the cube.
     pub fn step(&mut self, dt_secs: f64) {
         let steps = (dt_secs / 0.005).ceil().max(1.0);
-        for _ in 0..steps as usize {
+        for k in 1..=steps as usize {
             self.body.step(dt_secs / steps);
+            let at_secs = self.elapsed_secs + dt_secs * k as f64 / steps - self.judged_from_secs;
             for arm in [Arm::Left, Arm::Right] {
-                self.track_clearance(arm);
+                let posture = (&self.body.arm_angles(arm), self.body.hand_opening(arm));
+                self.contact.observe(&self.pepper, arm, posture, self.cube, at_secs);
             }
         }
         self.elapsed_secs += dt_secs;
     }
 
-    /// Starts tracking the arms' clearance afresh (a new trial).
+    /// Starts judging contact afresh (a new trial).
     pub fn reset_clearance(&mut self) {
-        self.clearance_m = [f64::INFINITY; 2];
-        self.peaks = [[None; ARM_POINTS]; 2];
+        self.contact.reset();
+        self.judged_from_secs = self.elapsed_secs;
     }
 
-    /// The lowest clearance of `arm` above the table top since the last reset; negative when a
-    /// part went into the table.
-    pub fn clearance_m(&self, arm: Arm) -> f64 {
-        self.clearance_m[usize::from(arm == Arm::Right)]
-    }
-
-    /// Updates `arm`'s lowest clearance: the height above the table top of each of its points
-    /// that is over the table, has been `RISEN_ABOVE_M` above the top since the reset, and is
-    /// coming down from the highest it has been. The demonstrated start holds the hand under the
-    /// table's near part (a limitation of the scene, see the simulator docs), so a part rising from
-    /// below is not judged; one coming down onto the table is.
-    fn track_clearance(&mut self, arm: Arm) {
-        let top_z = self.cube.map_or(crate::scene::TABLE_TOP_Z_M, |c| c.table_top_z_m());
-        let side = usize::from(arm == Arm::Right);
-        let points = arm_points(&self.pepper, arm, &self.body.arm_angles(arm));
-        for (point, peak) in points.iter().zip(&mut self.peaks[side]) {
-            let over = (TABLE_X_M.0..=TABLE_X_M.1).contains(&point.x)
-                && (TABLE_Y_M.0..=TABLE_Y_M.1).contains(&point.y);
-            let height = point.z - top_z;
-            match peak {
-                Some(highest) if height >= *highest => *highest = height,
-                Some(_) if over && height > -TABLE_THICKNESS_M => {
-                    self.clearance_m[side] = self.clearance_m[side].min(height);
-                }
-                Some(_) => {}
-                None if height >= RISEN_ABOVE_M => *peak = Some(height),
-                None => {}
-            }
-        }
+    /// What the judge saw of the arms since the last reset.
+    pub fn contact(&self) -> &ContactJudge {
+        &self.contact
     }
 
     /// What the bottom camera sees now, with this frame's lighting and noise.
@@ -183,12 +151,12 @@ impl World {
         self.renderer.render(yaw, pitch, self.cube, &lighting, noise_seed)
     }
 
-    /// Where `arm`'s hand point is relative to the cube centre now, and whether the cube is
+    /// Where `arm`'s hand point is relative to the cube's grasp point now, and whether the cube is
     /// inside the grasp envelope; `None` without a cube.
     pub fn outcome(&self, arm: Arm) -> Option<Outcome> {
         let cube = self.cube?;
         let hand = self.pepper.torso_from_hand(arm, &self.body.arm_angles(arm), self.config.tool);
-        let offset = hand - cube.cube_centre();
+        let offset = hand - cube.grasp_point();
         let lateral_m = offset.xy().norm();
         let vertical_m = offset.z.abs();
         Some(Outcome {
@@ -202,24 +170,4 @@ impl World {
     pub fn tool(&self) -> ToolPoint {
         self.config.tool
     }
-}
-
-/// How many points of an arm [`arm_points`] gives.
-pub const ARM_POINTS: usize = FOREARM_SAMPLES + 3;
-const FOREARM_SAMPLES: usize = 9;
-
-/// The points of `arm` checked against the table: the forearm from elbow to wrist (9 samples)
-/// and the hand's three published points (gripper origin, NAOqi's hand point at the palm,
-/// qibullet's).
-pub fn arm_points(pepper: &Pepper, arm: Arm, angles: &ArmAngles) -> [Point3<f64>; ARM_POINTS] {
-    let torso_from_wrist = pepper.torso_from_wrist(arm, angles);
-    std::array::from_fn(|i| {
-        let wrist_from_point = if i < FOREARM_SAMPLES {
-            let share = i as f64 / (FOREARM_SAMPLES - 1) as f64;
-            nalgebra::Vector3::new(-0.15 * (1.0 - share), 0.0, 0.0)
-        } else {
-            ToolPoint::ALL[i - FOREARM_SAMPLES].wrist_from_tool()
-        };
-        torso_from_wrist * Point3::from(wrist_from_point)
-    })
 }

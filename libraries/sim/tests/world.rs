@@ -124,8 +124,8 @@ fn demonstrations_end_within_a_centimetre_of_the_cube_on_the_expected_arm() {
         let angles: [f64; ARM_JOINTS] = std::array::from_fn(|i| demo.final_angles[i]);
         assert!(ik::within_limits(&pepper, demo.arm, &angles), "{placement:?}: {angles:?}");
         let hand = pepper.torso_from_hand(demo.arm, &angles, ToolPoint::NaoqiHand);
-        let error_m = (hand - placement.cube_centre()).norm();
-        assert!(error_m < 0.01, "{placement:?}: hand {:.1} mm from the cube", error_m * 1000.0);
+        let error_m = (hand - placement.grasp_point()).norm();
+        assert!(error_m < 0.01, "{placement:?}: hand {:.1} mm from the grasp point", error_m * 1000.0);
         for (yaw, pitch) in &demo.head_views_rad {
             assert!(renderer.project(*yaw, *pitch, &placement.mark_centre()).is_some());
         }
@@ -161,7 +161,12 @@ fn a_demonstrated_pose_commanded_to_the_arm_is_a_successful_grasp() {
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 2);
     let demo = demonstrator.demonstrate(placement, 1).expect("reachable");
-    assert!(world.outcome(demo.arm).is_some_and(|o| !o.success), "at rest, the hand is far from the cube");
+    world.body_mut().place_arm(demo.arm, &demo.initial);
+    world.reset_clearance();
+    assert!(
+        world.outcome(demo.arm).is_some_and(|o| !o.success),
+        "at the start, the hand is far from the cube"
+    );
     for (name, angle) in demo.arm.joint_names().iter().zip(demo.final_angles) {
         world.body_mut().command(name, angle).expect("joint");
     }
@@ -169,7 +174,24 @@ fn a_demonstrated_pose_commanded_to_the_arm_is_a_successful_grasp() {
     let outcome = world.outcome(demo.arm).expect("a cube");
     assert!(outcome.success, "{outcome:?}");
     assert!(outcome.lateral_error_mm < ENVELOPE_LATERAL_M * 1000.0 / 2.0, "{outcome:?}");
-    assert!(world.clearance_m(demo.arm) > 0.0, "the demonstrated motion stays above the table");
+    assert_eq!(world.contact().collision(demo.arm), None, "the demonstrated motion touches nothing");
+    let clearance = world.contact().clearance(demo.arm).expect("judged");
+    assert!(clearance.clearance_m > 0.0, "{clearance:?}");
+}
+
+#[test]
+fn an_arm_swung_down_from_its_rest_posture_goes_through_the_table() {
+    let mut world = world(2);
+    world.place_cube(Some(marked_positions()[13]));
+    world.reset_clearance();
+    // From hanging at the side (under the table's near edge) straight to a grasp: the old start.
+    for (name, angle) in Arm::Left.joint_names().iter().zip([0.17, 0.47, -0.04, -0.9, -0.09]) {
+        world.body_mut().command(name, angle).expect("joint");
+    }
+    world.step(2.0);
+    let hit = world.contact().collision(Arm::Left).expect("a collision");
+    assert_eq!(hit.obstacle, "table", "{hit:?}");
+    assert!(hit.depth_m > 0.0 && hit.at_secs > 0.0 && hit.at_secs < 2.0, "{hit:?}");
 }
 
 #[test]
@@ -186,15 +208,17 @@ fn an_arm_pushed_into_the_table_is_a_collision() {
     for (name, angle) in demo.arm.joint_names().iter().zip(low) {
         world.body_mut().command(name, angle).expect("joint");
     }
-    world.step(2.0);
+    world.body_mut().place_arm(demo.arm, &demo.final_angles);
     world.reset_clearance();
     world.step(0.1);
-    assert!(world.clearance_m(demo.arm) > 0.0, "above the table at the cube");
+    assert_eq!(world.contact().collision(demo.arm), None, "above the table at the cube");
     // Shoulder pitch down: the hand goes into the table top.
     low[0] += 0.25;
     world.body_mut().command(demo.arm.joint_names()[0], low[0]).expect("joint");
     world.step(1.0);
-    assert!(world.clearance_m(demo.arm) < 0.0, "clearance {}", world.clearance_m(demo.arm));
+    let hit = world.contact().collision(demo.arm).expect("a collision");
+    assert!(hit.depth_m > 0.0, "{hit:?}");
+    assert!(world.contact().clearance(demo.arm).is_some_and(|c| c.clearance_m < 0.0));
 }
 
 #[test]

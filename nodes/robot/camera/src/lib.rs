@@ -8,7 +8,11 @@
 //!   frames pass through (converted and resized if they differ; their stamps kept).
 //!
 //! Sources (parameter `source`): `sim`; `folder` (`path`: a folder of PNG files, played in name
-//! order at `fps`, `loop` to repeat); with the `opencv` feature also `video` (`path`: a video file)
+//! order at `fps`, `loop` to repeat); `naoqi` (Pepper's bottom camera as `ALVideoDevice` gives
+//! it, through the NAOqi sidecar at `naoqi_sidecar`: a real Pepper, or qiBullet's world; the
+//! camera's own calibration comes from the sidecar, a camera without one is an error, and each
+//! frame is remapped to the `reference` camera the networks were trained with, `pepper_bottom`
+//! by default, see [`reference`]); with the `opencv` feature also `video` (`path`: a video file)
 //! and `device` (`device`: a V4L2 index such as `0` or a path such as `/dev/video0`).
 //!
 //! Parameters (defaults): `source` (`sim`), `fps` (30; folder and video pacing), `width` (320),
@@ -21,6 +25,7 @@
 pub mod convert;
 pub mod folder;
 pub mod node;
+pub mod reference;
 pub use node::{run, PROGRAM};
 
 #[cfg(feature = "opencv")]

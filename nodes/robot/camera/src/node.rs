@@ -2,6 +2,8 @@
 
 use crate::convert::{to_rgb8, Layout, RawFrame};
 use crate::folder::{FolderError, FolderSource};
+use crate::reference::Remap;
+use graspflow_naoqi::{NaoqiSidecar, DEFAULT_SIDECAR};
 use graspflow_robot::camera::Calibration;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::sensor_msgs::{CameraInfo, Image};
@@ -18,7 +20,13 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "camera",
     summary: "camera frames from the simulator, a folder of PNGs, a video file or a device",
     params: &[
-        ParamInfo::new("source", ParamKind::String, "sim | folder | video | device (sim)"),
+        ParamInfo::new("source", ParamKind::String, "sim | folder | video | device | naoqi (sim)"),
+        ParamInfo::new("naoqi_sidecar", ParamKind::String, "the NAOqi sidecar's socket (naoqi source)"),
+        ParamInfo::new(
+            "reference",
+            ParamKind::String,
+            "naoqi source: the camera frames are remapped to, pepper_bottom | none (pepper_bottom)",
+        ),
         ParamInfo::new("path", ParamKind::String, "folder or video file"),
         ParamInfo::new("device", ParamKind::Any, "V4L2 index or device path (device source)"),
         ParamInfo::new("fps", ParamKind::PositiveNumber, "frames per second of folder and video (30)"),
@@ -42,6 +50,9 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
 
 enum Source {
     Sim(Subscriber<Image>),
+    /// `ALVideoDevice` through the NAOqi sidecar (a real Pepper, or qiBullet's world), each frame
+    /// remapped to the reference camera when one is set.
+    Naoqi(NaoqiSidecar, Option<Remap>),
     Folder(FolderSource),
     #[cfg(feature = "opencv")]
     Capture(crate::capture::CaptureSource),
@@ -81,6 +92,9 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     }
     camera.info = camera_info_output(ctx, camera.width as u32, camera.height as u32)?;
     let mut source = open_source(ctx)?;
+    if let (Source::Naoqi(sidecar, remap), Some((calibration, _))) = (&mut source, camera.info.as_mut()) {
+        *calibration = published_calibration(ctx, sidecar, remap.as_ref())?;
+    }
     let output = ctx.output::<Image>("image")?;
     let period = Duration::from_secs_f64(1.0 / ctx.param_or("fps", 30.0)?);
     let mut next_due = Instant::now();
@@ -116,6 +130,37 @@ fn camera_info_output(
     Ok(ctx.optional_output("camera_info")?.map(|output| (calibration, output)))
 }
 
+/// What the naoqi source's `camera_info` says: the reference camera when frames are remapped to
+/// it, else the camera's own calibration.
+fn published_calibration(
+    ctx: &Context,
+    sidecar: &mut NaoqiSidecar,
+    remap: Option<&Remap>,
+) -> Result<Calibration, NodeError> {
+    match remap {
+        Some(remap) => Ok(*remap.reference()),
+        None => sidecar.camera_info().map_err(|e| failed(ctx, SourceError::Naoqi(e.to_string()))),
+    }
+}
+
+/// The sidecar named by `naoqi_sidecar`, and the remap of its camera to `reference`.
+fn open_naoqi(ctx: &Context) -> Result<Source, NodeError> {
+    let address: String = ctx.param_or("naoqi_sidecar", DEFAULT_SIDECAR.to_string())?;
+    let fail = |message: String| failed(ctx, SourceError::Naoqi(message));
+    let mut sidecar = NaoqiSidecar::connect(&address).map_err(|e| fail(e.to_string()))?;
+    let own = sidecar.camera_info().map_err(|e| fail(format!("the camera must be calibrated: {e}")))?;
+    let reference: String = ctx.param_or("reference", "pepper_bottom".to_string())?;
+    let remap = match reference.as_str() {
+        "none" => None,
+        "pepper_bottom" => Some(Remap::new(own, Calibration::PEPPER_BOTTOM.scaled_to(own.width, own.height))),
+        other => {
+            return Err(fail(format!("parameter reference: unknown camera {other:?} (pepper_bottom, none)")))
+        }
+    };
+    tracing::info!(fx = own.fx, fy = own.fy, cx = own.cx, cy = own.cy, %reference, "NAOqi camera");
+    Ok(Source::Naoqi(sidecar, remap))
+}
+
 /// Why the configured source did not open.
 #[derive(Debug, thiserror::Error)]
 enum SourceError {
@@ -129,7 +174,9 @@ enum SourceError {
     #[cfg(not(feature = "opencv"))]
     #[error("source {0} needs graspflow built with `--features opencv`")]
     NeedsOpenCv(String),
-    #[error("parameter source: unknown source {0:?} (sim, folder, video, device)")]
+    #[error("source naoqi: {0}")]
+    Naoqi(String),
+    #[error("parameter source: unknown source {0:?} (sim, folder, video, device, naoqi)")]
     Unknown(String),
 }
 
@@ -137,6 +184,7 @@ fn open_source(ctx: &Context) -> Result<Source, NodeError> {
     let name: String = ctx.param_or("source", "sim".to_string())?;
     match name.as_str() {
         "sim" => Ok(Source::Sim(ctx.input::<Image>("input")?)),
+        "naoqi" => open_naoqi(ctx),
         "folder" => {
             let looping: bool = ctx.param_or("loop", false)?;
             let folder = FolderSource::open(&path_param(ctx, &name)?, looping)
@@ -205,6 +253,7 @@ impl Camera {
                 Err(err) => Next::Skip(err.to_string()),
             },
             Source::Folder(folder) => self.file_frame(folder.next_frame()),
+            Source::Naoqi(sidecar, remap) => self.naoqi_frame(sidecar, remap.as_ref()),
             #[cfg(feature = "opencv")]
             Source::Capture(capture) => self.file_frame(capture.next_frame()),
         }
@@ -216,6 +265,27 @@ impl Camera {
             None => Next::End,
             Some(Err(err)) => Next::Skip(err.to_string()),
             Some(Ok(raw)) => self.image(Header::new(Time::now(), self.frame_id.as_str()), &raw),
+        }
+    }
+
+    /// The camera's latest frame through the sidecar, remapped to the reference camera if set.
+    fn naoqi_frame(&self, sidecar: &mut NaoqiSidecar, remap: Option<&Remap>) -> Next {
+        let header = Header::new(Time::now(), self.frame_id.as_str());
+        match sidecar.image() {
+            Err(err) => Next::Skip(err.to_string()),
+            Ok(frame) => {
+                let samples = match remap {
+                    Some(remap) => remap.apply(&frame.rgb),
+                    None => frame.rgb,
+                };
+                let raw = RawFrame {
+                    width: frame.width as usize,
+                    height: frame.height as usize,
+                    layout: Layout::Rgb,
+                    samples,
+                };
+                self.image(header, &raw)
+            }
         }
     }
 

@@ -3,7 +3,8 @@
 
 use crate::limits::ArmLimits;
 use crate::plan::Plan;
-use crate::validate::{validate, ValidationConfig};
+use crate::table::TableGuard;
+use crate::validate::{validate, Rejection, ValidationConfig};
 use graspflow_robot::Arm;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{
@@ -29,6 +30,9 @@ pub struct ExecutorConfig {
     /// the grasp. `None` leaves the hand where the trajectory put it.
     pub close_hand_to: Option<f64>,
     pub close_secs: f64,
+    /// After closing, pitch the shoulder up by this much over `lift_secs` (0: no lift).
+    pub lift_rad: f64,
+    pub lift_secs: f64,
 }
 
 impl Default for ExecutorConfig {
@@ -43,6 +47,8 @@ impl Default for ExecutorConfig {
             require_request: false,
             close_hand_to: None,
             close_secs: 0.6,
+            lift_rad: 0.0,
+            lift_secs: 1.0,
         }
     }
 }
@@ -65,6 +71,8 @@ enum Phase {
     Reach,
     /// Closing the hand at the goal.
     Close,
+    /// Raising the closed hand by pitching the shoulder up.
+    Lift,
 }
 
 #[derive(Debug)]
@@ -86,11 +94,19 @@ pub struct Executor {
     estop: bool,
     /// Frames taken at or after this may be executed (with `require_request`).
     armed_after: Option<Time>,
+    /// Where the table is: plans that come too near it are refused.
+    table: Option<TableGuard>,
 }
 
 impl Executor {
     pub fn new(limits: [ArmLimits; 2], config: ExecutorConfig) -> Self {
-        Self { limits, config, running: None, measured: None, estop: false, armed_after: None }
+        Self { limits, config, running: None, measured: None, estop: false, armed_after: None, table: None }
+    }
+
+    /// Refuses, from now on, every plan that brings a link of the arm too near `guard`'s table.
+    pub fn with_table(mut self, guard: TableGuard) -> Self {
+        self.table = Some(guard);
+        self
     }
 
     pub fn is_executing(&self) -> bool {
@@ -151,12 +167,29 @@ impl Executor {
             Some((at_secs, state)) if now_secs - at_secs <= self.config.watchdog_secs => state,
             _ => return rejected(arm, &trajectory.header, "no recent joint state"),
         };
-        match validate(trajectory, &self.limits, measured, &self.config.validation) {
+        let checked = validate(trajectory, &self.limits, measured, &self.config.validation)
+            .and_then(|plan| self.clear_of_table(plan));
+        match checked {
             Err(rejection) => {
                 tracing::warn!("rejected a trajectory: {rejection}");
                 rejected(arm, &trajectory.header, &rejection.to_string())
             }
             Ok(plan) => self.start(now_secs, plan),
+        }
+    }
+
+    fn clear_of_table(&self, plan: Plan) -> Result<Plan, Rejection> {
+        let Some(guard) = &self.table else {
+            return Ok(plan);
+        };
+        match guard.check(&plan, self.config.close_hand_to) {
+            Ok(()) => Ok(plan),
+            Err(too_close) => Err(Rejection::NearTable {
+                link: too_close.link,
+                at_secs: too_close.at_secs,
+                clearance_mm: too_close.clearance_m * 1000.0,
+                margin_mm: guard.scene.margin_m * 1000.0,
+            }),
         }
     }
 
@@ -170,7 +203,11 @@ impl Executor {
 
     fn start(&mut self, now_secs: f64, plan: Plan) -> Vec<Output> {
         let header = Header::new(plan.frame_stamp, "");
-        let executing = status(Some(plan.arm), &header, EXECUTION_EXECUTING, "", 0.0);
+        let corrected = match plan.corrections {
+            c if c.values > 0 => format!("corrected {} values by up to {:.3} rad", c.values, c.largest_rad),
+            _ => String::new(),
+        };
+        let executing = status(Some(plan.arm), &header, EXECUTION_EXECUTING, &corrected, 0.0);
         let mut outputs = vec![Output::Status(executing)];
         outputs.extend(self.begin(now_secs, plan, Phase::Reach, 0.0));
         outputs
@@ -215,9 +252,9 @@ impl Executor {
         let mut outputs = self.send(goal);
         let Some(running) = &self.running else { return outputs };
         if error <= self.config.goal_tolerance_rad {
-            if let Some(close) = self.closing_plan(running) {
+            if let Some((plan, phase)) = self.next_phase(running) {
                 let max_error_rad = running.max_error_rad;
-                outputs.extend(self.begin(now_secs, close, Phase::Close, max_error_rad));
+                outputs.extend(self.begin(now_secs, plan, phase, max_error_rad));
                 return outputs;
             }
             let done = status(
@@ -238,11 +275,11 @@ impl Executor {
         outputs
     }
 
-    /// How far the measured arm is from the goal; while closing, the hand is left out, since a
-    /// hand closing on a cube stalls short of its set-point.
+    /// How far the measured arm is from the goal; while closing and lifting, the hand is left
+    /// out, since a hand closing on a cube stalls short of its set-point.
     fn goal_error(&self, running: &Running) -> f64 {
         let Some((_, state)) = &self.measured else { return f64::INFINITY };
-        let closing = running.phase == Phase::Close;
+        let closing = running.phase != Phase::Reach;
         let (names, goal): (Vec<String>, Vec<f64>) = running
             .plan
             .joint_names
@@ -254,11 +291,33 @@ impl Executor {
         tracking_error(&names, &goal, state)
     }
 
-    /// The hand closing at the reached goal, when configured and the plan moves a hand.
-    fn closing_plan(&self, running: &Running) -> Option<Plan> {
-        if running.phase == Phase::Close {
+    /// What follows a finished phase: the reach closes the hand (when configured), the closed
+    /// hand is lifted (when configured).
+    fn next_phase(&self, running: &Running) -> Option<(Plan, Phase)> {
+        match running.phase {
+            Phase::Reach => self.closing_plan(running).map(|plan| (plan, Phase::Close)),
+            Phase::Close => self.lifting_plan(running).map(|plan| (plan, Phase::Lift)),
+            Phase::Lift => None,
+        }
+    }
+
+    /// The shoulder pitched up by `lift_rad` (towards its upper reach: pitch decreases).
+    fn lifting_plan(&self, running: &Running) -> Option<Plan> {
+        if self.config.lift_rad <= 0.0 {
             return None;
         }
+        let low = running.plan.goal().to_vec();
+        let mut high = low.clone();
+        *high.first_mut()? -= self.config.lift_rad;
+        Some(Plan {
+            times_secs: vec![0.0, self.config.lift_secs],
+            positions: vec![low, high],
+            ..running.plan.clone()
+        })
+    }
+
+    /// The hand closing at the reached goal, when configured and the plan moves a hand.
+    fn closing_plan(&self, running: &Running) -> Option<Plan> {
         let closed = self.config.close_hand_to?;
         let hand = running.plan.joint_names.iter().position(|name| name.ends_with("Hand"))?;
         let open = running.plan.goal().to_vec();

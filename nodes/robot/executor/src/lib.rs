@@ -10,11 +10,20 @@
 //!   and `status` (`graspflow_msgs/msg/ExecutionStatus`: rejected with its reason, executing,
 //!   succeeded, or aborted with its reason).
 //!
-//! Validation ([`validate`]) rejects, never clamps: joint names that are not exactly one arm's six,
+//! Validation ([`validate`]) corrects only a value within `max_correction_rad` (0.05) past a joint
+//! limit or the elbow's anti-collision range, onto it, and says so in the `executing` status
+//! ("corrected N values by up to X rad"); it rejects everything else: joint names that are not exactly one arm's six,
 //! non-finite values, positions outside the URDF limits or NAOqi's elbow anti-collision table,
 //! segments faster than the URDF velocity limit or with larger accelerations than
 //! `max_acceleration_rad_per_s2`, times that do not increase, and a start farther than
 //! `start_tolerance_rad` from the measured state.
+//!
+//! The table: with `table_top_z_m`, `table_x_m` and `table_y_m` (the table top's height and
+//! extent in the torso frame, which on a real robot the user measures: see
+//! `pipelines/grasp_pepper.yaml`) it also refuses, before moving, a plan that brings any link of
+//! the arm, shoulder to fingertips, nearer the top than `table_margin_m` (0.003) at any moment,
+//! the hand closed at the goal included, naming the link and the time ([`TableGuard`]). Without
+//! them it warns at start that nothing keeps the arm off the table.
 //!
 //! Gating: with a `grasp_request` input wired, a request arms the executor, and it executes the
 //! first trajectory computed from a frame taken at least `settle_secs` after the request (so the
@@ -32,16 +41,22 @@
 //! `control_rate_hz` (50), `path_tolerance_rad` (0.25),
 //! `goal_tolerance_rad` (0.05), `goal_time_secs` (1.0), `watchdog_secs` (0.1),
 //! `start_tolerance_rad` (0.1), `max_acceleration_rad_per_s2` (40), `settle_secs` (0.5),
+//! `close_hand_to` (none: the hand stays), `close_secs` (0.6), `lift_rad` (0: after closing, pitch
+//! the shoulder up this much over `lift_secs`, 1.0, to lift what the hand holds),
+//! `max_correction_rad` (0.05), `table_top_z_m`, `table_x_m`, `table_y_m` (`[lower, upper]`),
+//! `table_margin_m` (0.003),
 //! `urdf` (the committed Pepper).
 
 mod executor;
 mod limits;
 pub mod node;
 mod plan;
+mod table;
 pub mod validate;
 
 pub use executor::{Executor, ExecutorConfig, Output};
 pub use limits::{ArmLimits, JointLimit};
 pub use node::{run, PROGRAM};
-pub use plan::Plan;
+pub use plan::{Corrections, Plan};
+pub use table::{TableGuard, TableScene, TooClose};
 pub use validate::{validate, Rejection, ValidationConfig};

@@ -1,6 +1,6 @@
 //! The `executor` node program (ports and parameters in the crate docs).
 
-use crate::{ArmLimits, Executor, ExecutorConfig, Output, ValidationConfig};
+use crate::{ArmLimits, Executor, ExecutorConfig, Output, TableGuard, TableScene, ValidationConfig};
 use graspflow_naoqi::{backend_from_params, NaoqiSidecar};
 use graspflow_robot::{default_urdf, Pepper};
 use graspflow_schemas::graspflow_msgs::{ExecutionStatus, GraspRequest};
@@ -33,6 +33,29 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
             "after the goal, close the hand to (none: no grasp)",
         ),
         ParamInfo::new("close_secs", ParamKind::PositiveNumber, "time the hand takes to close (0.6)"),
+        ParamInfo::new(
+            "lift_rad",
+            ParamKind::Number,
+            "after closing, pitch the shoulder up by this (0: no lift)",
+        ),
+        ParamInfo::new("lift_secs", ParamKind::PositiveNumber, "duration of the lift (1.0)"),
+        ParamInfo::new(
+            "max_correction_rad",
+            ParamKind::Number,
+            "largest excursion past a limit corrected, not refused (0.05)",
+        ),
+        ParamInfo::new(
+            "table_top_z_m",
+            ParamKind::Number,
+            "table top height, torso frame (none: no table check)",
+        ),
+        ParamInfo::new("table_x_m", ParamKind::Interval, "table extent forward, torso frame [near, far]"),
+        ParamInfo::new("table_y_m", ParamKind::Interval, "table extent sideways, torso frame [right, left]"),
+        ParamInfo::new(
+            "table_margin_m",
+            ParamKind::PositiveNumber,
+            "nearest a link may come to the table (0.003)",
+        ),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
         ParamInfo::new("backend", ParamKind::String, "topic (set-points on joint_commands) | naoqi (topic)"),
         ParamInfo::new(
@@ -68,7 +91,15 @@ struct Wiring {
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.accept_params(&PROGRAM)?;
     let mut wiring = open(ctx)?;
-    let mut executor = Executor::new(limits(ctx)?, config(ctx, wiring.grasp_request.is_some())?);
+    let (limits, pepper) = limits(ctx)?;
+    let mut executor = Executor::new(limits, config(ctx, wiring.grasp_request.is_some())?);
+    match table_scene(ctx)? {
+        Some(scene) => executor = executor.with_table(TableGuard { pepper, scene }),
+        None => tracing::warn!(
+            "node {}: no table described (table_top_z_m, table_x_m, table_y_m): nothing keeps the arm off the table",
+            ctx.id()
+        ),
+    }
     let period = Duration::from_secs_f64(1.0 / ctx.param_or::<f64>("control_rate_hz", 50.0)?);
     let clock = Instant::now();
     let mut next_tick = clock;
@@ -152,11 +183,31 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
     })
 }
 
-fn limits(ctx: &Context) -> Result<[ArmLimits; 2], NodeError> {
+fn limits(ctx: &Context) -> Result<([ArmLimits; 2], Pepper), NodeError> {
     let fail = |message: String| NodeError::Failed { node: ctx.id().to_string(), message };
     let urdf: PathBuf = ctx.param_or_else("urdf", default_urdf)?;
     let pepper = Pepper::load(&urdf).map_err(|err| fail(format!("parameter urdf: {err}")))?;
-    ArmLimits::both(&pepper).ok_or_else(|| fail(format!("{}: an arm joint is missing", urdf.display())))
+    let limits = ArmLimits::both(&pepper)
+        .ok_or_else(|| fail(format!("{}: an arm joint is missing", urdf.display())))?;
+    Ok((limits, pepper))
+}
+
+/// The table from the parameters: all three of its parameters, or none.
+fn table_scene(ctx: &Context) -> Result<Option<TableScene>, NodeError> {
+    let top: Option<f64> = ctx.param_or("table_top_z_m", None)?;
+    let x: Option<[f64; 2]> = ctx.param_or("table_x_m", None)?;
+    let y: Option<[f64; 2]> = ctx.param_or("table_y_m", None)?;
+    let margin_m = ctx.param_or("table_margin_m", 0.003)?;
+    match (top, x, y) {
+        (Some(top_z_m), Some(x), Some(y)) => {
+            Ok(Some(TableScene { top_z_m, x_m: (x[0], x[1]), y_m: (y[0], y[1]), margin_m }))
+        }
+        (None, None, None) => Ok(None),
+        _ => Err(NodeError::Failed {
+            node: ctx.id().to_string(),
+            message: "a table needs all of table_top_z_m, table_x_m and table_y_m".into(),
+        }),
+    }
 }
 
 fn config(ctx: &Context, require_request: bool) -> Result<ExecutorConfig, NodeError> {
@@ -167,6 +218,7 @@ fn config(ctx: &Context, require_request: bool) -> Result<ExecutorConfig, NodeEr
             start_tolerance_rad: ctx.param_or("start_tolerance_rad", v.start_tolerance_rad)?,
             max_acceleration_rad_per_s2: ctx
                 .param_or("max_acceleration_rad_per_s2", v.max_acceleration_rad_per_s2)?,
+            max_correction_rad: ctx.param_or("max_correction_rad", v.max_correction_rad)?,
         },
         path_tolerance_rad: ctx.param_or("path_tolerance_rad", d.path_tolerance_rad)?,
         goal_tolerance_rad: ctx.param_or("goal_tolerance_rad", d.goal_tolerance_rad)?,
@@ -176,5 +228,7 @@ fn config(ctx: &Context, require_request: bool) -> Result<ExecutorConfig, NodeEr
         require_request,
         close_hand_to: ctx.param_or("close_hand_to", d.close_hand_to)?,
         close_secs: ctx.param_or("close_secs", d.close_secs)?,
+        lift_rad: ctx.param_or("lift_rad", d.lift_rad)?,
+        lift_secs: ctx.param_or("lift_secs", d.lift_secs)?,
     })
 }

@@ -13,6 +13,16 @@ pub struct Plan {
     pub positions: Vec<Vec<f64>>,
     /// Stamp of the camera frame the trajectory came from.
     pub frame_stamp: Time,
+    /// What validation had to correct to bring it inside the limits.
+    pub corrections: Corrections,
+}
+
+/// Values of a trajectory moved onto a joint limit or the elbow's anti-collision range: each by
+/// at most the validation's `max_correction_rad`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Corrections {
+    pub values: usize,
+    pub largest_rad: f64,
 }
 
 impl Plan {

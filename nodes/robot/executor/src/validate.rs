@@ -1,8 +1,10 @@
 //! Trajectory validation: every reason a trajectory must not reach the arm, checked before any
-//! motion. A rejection names the point and joint at fault; nothing is clamped.
+//! motion. A rejection names the point and joint at fault. The only values changed are those
+//! within `max_correction_rad` outside a joint limit or the elbow's anti-collision range: they are
+//! moved onto it and counted in the plan's [`Corrections`]; anything farther is refused.
 
 use crate::limits::ArmLimits;
-use crate::plan::Plan;
+use crate::plan::{Corrections, Plan};
 use graspflow_robot::anticollision::{elbow_roll_limits, ELBOW_ROLL_INDEX, ELBOW_YAW_INDEX};
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::trajectory_msgs::JointTrajectory;
@@ -11,11 +13,13 @@ use graspflow_schemas::trajectory_msgs::JointTrajectory;
 pub struct ValidationConfig {
     pub start_tolerance_rad: f64,
     pub max_acceleration_rad_per_s2: f64,
+    /// The largest excursion past a limit that is corrected rather than refused.
+    pub max_correction_rad: f64,
 }
 
 impl Default for ValidationConfig {
     fn default() -> Self {
-        Self { start_tolerance_rad: 0.1, max_acceleration_rad_per_s2: 40.0 }
+        Self { start_tolerance_rad: 0.1, max_acceleration_rad_per_s2: 40.0, max_correction_rad: 0.05 }
     }
 }
 
@@ -43,6 +47,8 @@ pub enum Rejection {
     NoMeasuredState { joint: String },
     #[error("the measured position of {joint} is {value} (a fault of the joint sensor)")]
     MeasuredNotFinite { joint: String, value: f64 },
+    #[error("{link} would come {clearance_mm:.1} mm from the table top {at_secs:.2} s into the motion (the scene's margin is {margin_mm:.1} mm)")]
+    NearTable { link: String, at_secs: f64, clearance_mm: f64, margin_mm: f64 },
     #[error("{joint} starts at {start:.4} rad but is at {measured:.4} rad (more than {tolerance} rad away)")]
     FarFromStart { joint: String, start: f64, measured: f64, tolerance: f64 },
 }
@@ -56,7 +62,8 @@ pub fn validate(
     config: &ValidationConfig,
 ) -> Result<Plan, Rejection> {
     let arm_limits = arm_of(trajectory, limits)?;
-    let plan = shape(trajectory, arm_limits)?;
+    let mut plan = shape(trajectory, arm_limits)?;
+    plan.corrections = correct(&mut plan.positions, arm_limits, config.max_correction_rad);
     for (point, row) in plan.positions.iter().enumerate() {
         within_limits(point, row, arm_limits)?;
     }
@@ -103,7 +110,31 @@ fn shape(trajectory: &JointTrajectory, limits: &ArmLimits) -> Result<Plan, Rejec
         times_secs,
         positions: points.iter().map(|p| p.positions.clone()).collect(),
         frame_stamp: trajectory.header.stamp,
+        corrections: Corrections::default(),
     })
+}
+
+/// Moves every value within `max_rad` past its joint's limits (then the elbow roll within `max_rad`
+/// past its anti-collision range) onto the boundary; farther ones stay, for the checks to refuse.
+fn correct(rows: &mut [Vec<f64>], limits: &ArmLimits, max_rad: f64) -> Corrections {
+    let mut corrections = Corrections::default();
+    let mut nudge = |value: &mut f64, lower: f64, upper: f64| {
+        let inside = value.clamp(lower, upper);
+        let by = (inside - *value).abs();
+        if by > 0.0 && by <= max_rad {
+            *value = inside;
+            corrections.values += 1;
+            corrections.largest_rad = corrections.largest_rad.max(by);
+        }
+    };
+    for row in rows.iter_mut() {
+        for (joint, value) in limits.joints.iter().zip(row.iter_mut()) {
+            nudge(value, joint.lower_rad, joint.upper_rad);
+        }
+        let (lower, upper) = elbow_roll_limits(limits.arm, row[ELBOW_YAW_INDEX]);
+        nudge(&mut row[ELBOW_ROLL_INDEX], lower, upper);
+    }
+    corrections
 }
 
 fn within_limits(point: usize, row: &[f64], limits: &ArmLimits) -> Result<(), Rejection> {

@@ -1,7 +1,8 @@
 //! The NAOqi backend against a fake NAOqi: the Python sidecar (real libqi, `pip install qi`)
 //! turns a validated plan into `ALMotion.angleInterpolation`, a stop into
-//! `killTasksUsingResources`, and reads angles back; malformed requests, and plans or set-points
-//! past the joints' limits or speeds, are refused by name; its socket is its user's alone.
+//! `killTasksUsingResources`, reads angles back, and hands over the bottom camera's frames and
+//! calibration; malformed requests, and plans or set-points past the joints' limits or speeds, are
+//! refused by name; its socket is its user's alone.
 
 mod common;
 
@@ -138,6 +139,22 @@ fn head_set_points_reach_set_angles_with_their_speed_fraction() {
         }
         other => panic!("a fraction above 1 was not refused: {other:?}"),
     }
+}
+
+/// What a camera node with `source: naoqi` reads: `ALVideoDevice`'s bottom camera frame (the
+/// fake's gradient) and the camera's calibration.
+#[test]
+fn the_bottom_camera_comes_through_the_sidecar_with_its_calibration() {
+    let dir = std::env::temp_dir().join(format!("gf-test-naoqi-camera-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let (_processes, address, _) = bridge(&dir);
+    let mut robot = connect(&address);
+    let frame = robot.image().expect("a frame");
+    assert_eq!((frame.width, frame.height, frame.rgb.len()), (320, 240, 320 * 240 * 3));
+    let (x, y) = (10usize, 5usize);
+    assert_eq!(frame.rgb[(y * 320 + x) * 3], 15, "the fake's gradient, row-major RGB");
+    let calibration = robot.camera_info().expect("a calibration");
+    assert_eq!(calibration, graspflow_robot::camera::Calibration::PEPPER_BOTTOM);
 }
 
 #[test]

@@ -29,27 +29,22 @@ pub struct Generated {
     pub trajectory: JointTrajectory,
     pub arm: Arm,
     pub inference_secs: f64,
-    /// Generated points whose elbow roll was brought inside the anti-collision range.
+    /// Generated points whose elbow roll is outside NAOqi's anti-collision range for their elbow
+    /// yaw (left as generated: the executor corrects or refuses them).
     pub projected_points: usize,
-    /// Generated joint values bounded to the range the network was trained on.
+    /// Generated joint values outside the range the network was trained on.
     pub clamped_values: usize,
 }
 
-/// Brings each generated point's elbow roll inside NAOqi's anti-collision range for its elbow
-/// yaw. Demonstrated grasps of near positions end on that boundary, so a network trained on them
-/// lands on either side of it; the executor would (rightly) reject the far side. Returns how many
-/// points moved.
-fn project_elbows(arm: Arm, points: &mut [Point; POINTS]) -> usize {
-    let mut moved = 0;
-    for point in points.iter_mut().skip(1) {
+/// How many generated points have their elbow roll outside the anti-collision range for their
+/// elbow yaw: demonstrations of near positions end on that boundary, so a network trained on them
+/// lands on either side of it.
+fn outside_elbow_range(arm: Arm, points: &[Point; POINTS]) -> usize {
+    let outside = |point: &&Point| {
         let (lower, upper) = elbow_roll_limits(arm, point[ELBOW_YAW_INDEX]);
-        let inside = point[ELBOW_ROLL_INDEX].clamp(lower, upper);
-        if inside != point[ELBOW_ROLL_INDEX] {
-            point[ELBOW_ROLL_INDEX] = inside;
-            moved += 1;
-        }
-    }
-    moved
+        !(lower..=upper).contains(&point[ELBOW_ROLL_INDEX])
+    };
+    points.iter().skip(1).filter(outside).count()
 }
 
 /// Both arms' networks and the arm state they start from.
@@ -92,9 +87,9 @@ impl Generator {
         let model = &self.models[usize::from(arm == Arm::Right)];
         let features = [choice.cx, choice.cy, choice.head_pitch, choice.head_yaw];
         let began = Instant::now();
-        let (mut points, clamped_values) = model.generate_flagged(&features, &start);
+        let (points, clamped_values) = model.generate_flagged(&features, &start);
         let inference_secs = began.elapsed().as_secs_f64();
-        let projected_points = project_elbows(arm, &mut points);
+        let projected_points = outside_elbow_range(arm, &points);
         let trajectory = self.trajectory(arm, &choice.header, &points);
         Ok(Generated { trajectory, arm, inference_secs, projected_points, clamped_values })
     }

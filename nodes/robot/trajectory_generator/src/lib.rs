@@ -10,12 +10,11 @@
 //!   and `timing` (`graspflow_msgs/msg/TrajectoryTiming`: inference time and
 //!   frame-to-trajectory latency).
 //!
-//! The generated values stay within what was demonstrated (the model's normalisation range, see
-//! `TrajectoryModel::generate`), and each generated point's elbow roll is brought inside NAOqi's
-//! anti-collision range for its elbow yaw: demonstrations of near positions end on that boundary,
-//! and a network trained on them lands on either side. The node counts and logs such points; the
-//! executor still validates everything. A choice is skipped (logged) when no joint state holding
-//! the arm's joints has arrived.
+//! The trajectory is the network's raw output: nothing is bounded or projected here, where no
+//! check would see it. The node counts (in `timing`) the generated values outside the range the
+//! network was trained on and the points whose elbow roll is outside NAOqi's anti-collision range
+//! for their elbow yaw; the executor corrects small excursions, counts them, and refuses larger
+//! ones. A choice is skipped (logged) when no joint state holding the arm's joints has arrived.
 //!
 //! Parameters (defaults): `model` (folder with `gru_left`/`gru_right`; the committed
 //! `models/pepper-sim`), `duration_secs` (2.5).

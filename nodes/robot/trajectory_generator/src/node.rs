@@ -65,7 +65,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             projected += 1;
             tracing::debug!(
                 points = generated.projected_points,
-                "elbow roll brought inside the anti-collision range"
+                "elbow roll outside the anti-collision range, published as generated"
             );
         }
         trajectories.publish(&generated.trajectory)?;
@@ -80,7 +80,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             })?;
         }
     }
-    tracing::info!(projected, "trajectory_generator done (trajectories with a projected elbow)");
+    tracing::info!(projected, "trajectory_generator done (trajectories with an elbow outside its range)");
     Ok(())
 }
 

@@ -9,7 +9,7 @@ use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
 use graspflow_schemas::graspflow_msgs::{
     ExecutionStatus, GazeStatus, GraspRequest, GraspResult, SimScene, TrajectoryTiming, EXECUTION_ABORTED,
-    EXECUTION_REJECTED, GAZE_NOT_FOUND, GAZE_READY,
+    EXECUTION_EXECUTING, EXECUTION_REJECTED, GAZE_NOT_FOUND, GAZE_READY,
 };
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
@@ -138,6 +138,8 @@ fn wait_for_graph(ctx: &Context, wiring: &mut Wiring, timeout: Duration) -> bool
 struct Heard {
     search_secs: Option<f64>,
     timing: Option<TrajectoryTiming>,
+    /// The executor's word on what it corrected, when it started the motion.
+    corrected: bool,
 }
 
 fn run_trial(
@@ -162,7 +164,7 @@ fn run_trial(
         if let Some(outcome) = gaze_outcome(wiring, setup.trial, &mut heard, &base) {
             return Ok(outcome);
         }
-        if let Some(status) = failed_execution(wiring, requested_nanos) {
+        if let Some(status) = failed_execution(wiring, requested_nanos, &mut heard) {
             let failure = if status.state == EXECUTION_REJECTED { REJECTED } else { ABORTED };
             let arm = Some(Arm::from_code(status.arm));
             return Ok(finish(&base, &heard, arm, failure, status.reason));
@@ -207,6 +209,7 @@ fn with_heard(base: &Outcome, heard: &Heard) -> Outcome {
         frame_to_trajectory_ms: timing.map(|t| t.frame_to_trajectory_secs * 1e3),
         clamped_values: timing.map_or(0, |t| t.clamped_values),
         projected_points: timing.map_or(0, |t| t.projected_points),
+        corrected: heard.corrected,
         ..base.clone()
     }
 }
@@ -245,14 +248,18 @@ fn gaze_outcome(wiring: &mut Wiring, trial: u32, heard: &mut Heard, base: &Outco
     None
 }
 
-/// A rejected or aborted execution of a trajectory from a frame taken after the request.
-fn failed_execution(wiring: &mut Wiring, requested_nanos: u64) -> Option<ExecutionStatus> {
+/// A rejected or aborted execution of a trajectory from a frame taken after the request; on the
+/// way, whether the executor corrected the trajectory it started.
+fn failed_execution(wiring: &mut Wiring, requested_nanos: u64, heard: &mut Heard) -> Option<ExecutionStatus> {
     let status = wiring.status.as_mut()?;
     while let Some(status) = receive(status, Duration::ZERO) {
-        let failed = status.state == EXECUTION_REJECTED || status.state == EXECUTION_ABORTED;
-        if failed && status.header.stamp.as_nanos() >= requested_nanos {
+        if status.header.stamp.as_nanos() < requested_nanos {
+            continue;
+        }
+        if status.state == EXECUTION_REJECTED || status.state == EXECUTION_ABORTED {
             return Some(status);
         }
+        heard.corrected |= status.state == EXECUTION_EXECUTING && status.reason.starts_with("corrected");
     }
     None
 }

@@ -36,9 +36,12 @@ pub struct Outcome {
     /// From the request to the gaze's ready view.
     pub search_secs: Option<f64>,
     pub frame_to_trajectory_ms: Option<f64>,
-    /// The generator had to bound values or move the elbow for this trial's trajectory.
+    /// Generated values outside the trained range, and points with the elbow roll outside its
+    /// anti-collision range (as the generator published them).
     pub clamped_values: u32,
     pub projected_points: u32,
+    /// The executor corrected the trajectory (within its stated `max_correction_rad`).
+    pub corrected: bool,
 }
 
 pub fn arm_name(arm: Arm) -> &'static str {
@@ -68,9 +71,16 @@ pub struct Report {
     /// Failed trials by reason (`not_found`, `wrong_arm`, `rejected`, `collision`, `missed`,
     /// `timeout`, `aborted`).
     pub failures_by_reason: BTreeMap<String, usize>,
-    /// Trajectories the generator had to bound to the trained range, or whose elbow it moved.
+    /// Trajectories with generated values outside the trained range, or with an elbow roll
+    /// outside its anti-collision range, as generated (nothing bounds them on the way)...
     pub clamped_trajectories: usize,
     pub projected_trajectories: usize,
+    /// ... and those the executor corrected within its `max_correction_rad` before moving.
+    pub corrected_trajectories: usize,
+    /// The nearest any link of the moving arm came to the table, over every judged trial
+    /// (negative: into it), and the trial.
+    pub min_table_clearance_mm: f64,
+    pub min_table_clearance_trial: Option<u32>,
     pub placement: String,
     pub start_noise_rad: f64,
     pub table_height_offset_m: f64,
@@ -121,6 +131,11 @@ impl Tally {
         let chosen: Vec<&Outcome> = self.outcomes.iter().filter(|o| o.arm.is_some()).collect();
         let right_arm = chosen.iter().filter(|o| o.expected_arm.is_none() || o.expected_arm == o.arm).count();
         let search: Vec<f64> = self.outcomes.iter().filter_map(|o| o.search_secs).collect();
+        let nearest = self
+            .outcomes
+            .iter()
+            .filter_map(|o| o.table_clearance_mm.map(|c| (c, o.trial)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
         let mut failures_by_reason = BTreeMap::new();
         for failure in self.outcomes.iter().filter_map(|o| o.failure.clone()) {
             *failures_by_reason.entry(failure).or_insert(0) += 1;
@@ -143,6 +158,9 @@ impl Tally {
             failures_by_reason,
             clamped_trajectories: self.outcomes.iter().filter(|o| o.clamped_values > 0).count(),
             projected_trajectories: self.outcomes.iter().filter(|o| o.projected_points > 0).count(),
+            corrected_trajectories: self.outcomes.iter().filter(|o| o.corrected).count(),
+            min_table_clearance_mm: nearest.map_or(f64::NAN, |(c, _)| c),
+            min_table_clearance_trial: nearest.map(|(_, t)| t),
             placement: conditions.placement,
             start_noise_rad: conditions.start_noise_rad,
             table_height_offset_m: conditions.table_height_offset_m,

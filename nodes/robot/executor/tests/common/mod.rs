@@ -1,3 +1,6 @@
+// Each test file uses its own part of these helpers.
+#![allow(dead_code)]
+
 //! A valid left-arm trajectory, the measured state it starts from, and the limits of the
 //! committed Pepper.
 

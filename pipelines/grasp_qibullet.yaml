@@ -1,0 +1,119 @@
+# The robot side of grasp_pepper.yaml, with its NAOqi backends, against SoftBank's qiBullet:
+# Bullet physics with SoftBank's own Pepper model and meshes, run by the `qibullet` node behind
+# the NAOqi sidecar's protocol (the socket /tmp/graspflow-qibullet/sidecar.sock). The camera is
+# Pepper's bottom (mouth) camera at 320x240 as ALVideoDevice gives it, remapped through its own
+# calibration to the camera the model was trained with. Bullet judges each grasp: the executor
+# closes the hand and lifts; the cube must rise 20 mm above the table and stay in the hand 1 s.
+#
+#   bash libraries/qibullet/setup.sh --accept-softbank-licence   (once: qibullet, pybullet, meshes)
+#   graspflow run pipelines/grasp_qibullet.yaml --set trials.count=100 --json
+name: grasp-qibullet
+bus:
+  prefix: grasp-qibullet
+  zenoh:
+    multicast_scouting: false
+topics:
+  /camera/image:
+    backend: iceoryx2
+  /estop:
+    latched: true
+nodes:
+  # The world: what stands in for the robot and the room; the run ends with it. /world/cube_pose
+  # is ground truth for readers of a recording; no robot-side node reads it.
+  - id: world
+    program: qibullet
+    on_exit: shutdown
+    params: {seed: 0, pose_rate_hz: 30}
+    inputs:
+      scene: {topic: /sim/scene}
+    outputs:
+      grasp_result: {topic: /grasp_result}
+      cube_pose: {topic: /world/cube_pose}
+  - id: trials
+    program: trials
+    params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.2, trial_timeout_secs: 40, startup_timeout_secs: 120}
+    on_exit: shutdown
+    inputs:
+      grasp_result: {topic: /grasp_result}
+      status: {topic: /execution/status}
+      timing: {topic: /trajectory/timing}
+      gaze: {topic: /gaze/status}
+    outputs:
+      scene: {topic: /sim/scene}
+      grasp_request: {topic: /grasp_request}
+  # The robot side, as on a real Pepper (grasp_pepper.yaml), its sidecar the world's. The nodes
+  # that use the sidecar start before qiBullet listens; they fail to connect and are restarted
+  # until it does (a few seconds).
+  - id: robot
+    program: naoqi_joint_states
+    restart: {policy: on-failure, max_restarts: 20, backoff_secs: 0.5}
+    params: {rate_hz: 50, naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock}
+    outputs:
+      joint_states: {topic: /joint_states}
+  - id: camera
+    program: camera
+    restart: {policy: on-failure, max_restarts: 20, backoff_secs: 0.5}
+    params: {source: naoqi, naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock, fps: 30, reference: pepper_bottom}
+    outputs:
+      image: {topic: /camera/image}
+      camera_info: {topic: /camera/camera_info}
+  - id: detector
+    program: marker_detector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    inputs:
+      image: {topic: /camera/image, queue: keep_latest}
+    outputs:
+      detection: {topic: /marker}
+  - id: gaze
+    program: gaze
+    restart: {policy: on-failure, max_restarts: 20, backoff_secs: 0.5}
+    params: {backend: naoqi, naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock}
+    inputs:
+      request: {topic: /grasp_request}
+      detection: {topic: /marker}
+      joint_states: {topic: /joint_states}
+    outputs:
+      head_commands: {topic: /head_commands}
+      ready: {topic: /gaze/ready}
+      status: {topic: /gaze/status}
+  - id: selector
+    program: arm_selector
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    inputs:
+      detection: {topic: /gaze/ready}
+      joint_states: {topic: /joint_states}
+    outputs:
+      choice: {topic: /arm_choice}
+  - id: generator
+    program: trajectory_generator
+    restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    params: {duration_secs: 2.5}
+    inputs:
+      choice: {topic: /arm_choice, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+    outputs:
+      trajectory: {topic: /trajectory}
+      timing: {topic: /trajectory/timing}
+  - id: executor
+    program: executor
+    restart: {policy: on-failure, max_restarts: 20, backoff_secs: 0.5}
+    params:
+      backend: naoqi
+      naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock
+      settle_secs: 0.0
+      close_hand_to: 0.02
+      close_secs: 1.0
+      lift_rad: 0.15
+      lift_secs: 1.0
+      table_top_z_m: 0.010
+      table_x_m: [0.12, 0.70]
+      table_y_m: [-0.50, 0.50]
+      table_margin_m: 0.003
+    inputs:
+      trajectory: {topic: /trajectory, queue: keep_latest}
+      joint_states: {topic: /joint_states}
+      grasp_request: {topic: /grasp_request}
+      estop: {topic: /estop, external: true}
+    outputs:
+      joint_commands: {topic: /joint_commands}
+      status: {topic: /execution/status}

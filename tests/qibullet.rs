@@ -1,0 +1,64 @@
+//! SoftBank's qiBullet as the independent world (needs `bash libraries/qibullet/setup.sh
+//! --accept-softbank-licence`, which `.ci/run` runs): the world program's own self-test drives
+//! grasps through both its sockets and Bullet judges them (lifted 20 mm and held 1 s, no arm link
+//! on the table); a qiBullet world that cannot start is an error naming the set-up command.
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+const GRASPFLOW: &str = env!("CARGO_BIN_EXE_graspflow");
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn venv_python() -> PathBuf {
+    let venv = std::env::var_os("GRASPFLOW_QIBULLET_VENV").map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(std::env::var_os("HOME").expect("HOME")).join(".cache/graspflow/qibullet-venv")
+    });
+    venv.join("bin/python")
+}
+
+/// qiBullet's set-up is there, or (outside CI) the test says so and is skipped.
+fn set_up() -> Option<PathBuf> {
+    let python = venv_python();
+    if python.is_file() {
+        return Some(python);
+    }
+    assert!(std::env::var_os("CI").is_none(), "no qiBullet venv at {}: .ci/run sets it up", python.display());
+    eprintln!("skipped: no qiBullet (bash libraries/qibullet/setup.sh --accept-softbank-licence)");
+    None
+}
+
+#[test]
+fn bullet_lifts_and_holds_the_cube_in_grasps_driven_through_the_sidecar_protocol() {
+    let Some(python) = set_up() else { return };
+    let script = format!("{ROOT}/libraries/qibullet/selftest.py");
+    let child = Command::new(python).arg(script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn();
+    let out =
+        common::finish(child.expect("the self-test starts"), "qiBullet self-test", Duration::from_secs(300));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let verdicts: Vec<serde_json::Value> =
+        stdout.lines().filter_map(|line| serde_json::from_str(line).ok()).collect();
+    assert_eq!(verdicts.len(), 4, "{stdout}");
+    for verdict in &verdicts {
+        assert_eq!(verdict["success"], true, "{verdict}");
+        assert!(verdict["lift_mm"].as_f64().is_some_and(|mm| mm >= 20.0), "{verdict}");
+        assert!(verdict["min_table_clearance_mm"].as_f64().is_some_and(|mm| mm > 0.0), "{verdict}");
+    }
+}
+
+#[test]
+fn a_world_without_qibullet_is_an_error_naming_the_set_up() {
+    let pipeline = format!("{ROOT}/pipelines/grasp_qibullet.yaml");
+    let child = Command::new(GRASPFLOW)
+        .args(["run", &pipeline, "--set", "world.python=/nonexistent/bin/python", "--set", "trials.count=1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn();
+    let out = common::finish(child.expect("graspflow run"), "graspflow run", Duration::from_secs(120));
+    let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(!out.status.success(), "{all}");
+    assert!(all.contains("world") && all.contains("setup.sh --accept-softbank-licence"), "{all}");
+}
