@@ -53,7 +53,7 @@ nodes:
   - id: camera
     program: camera
     restart: {policy: on-failure, max_restarts: 20, backoff_secs: 0.5}
-    params: {source: naoqi, naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock, fps: 30, reference: pepper_bottom}
+    params: {source: naoqi, naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock, fps: 5, reference: pepper_bottom}
     outputs:
       image: {topic: /camera/image}
       camera_info: {topic: /camera/camera_info}
@@ -100,6 +100,9 @@ nodes:
     params:
       backend: naoqi
       naoqi_sidecar: /tmp/graspflow-qibullet/sidecar.sock
+      # qiBullet renders a camera frame in about 0.1 s, during which its sidecar answers nothing:
+      # joint states may be that late.
+      watchdog_secs: 0.5
       settle_secs: 0.0
       close_hand_to: 0.02
       close_secs: 1.0

@@ -72,14 +72,17 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let pose_period = Duration::from_secs_f64(1.0 / ctx.param_or("pose_rate_hz", 30.0)?);
     let (mut next_pose, mut next_status) = (Instant::now(), Instant::now());
     let mut trial: Option<u32> = None;
+    // There is no cube to report before the first scene.
+    let mut placed = false;
     while !ctx.should_stop() {
         if let Ok(Some(scene)) = ports.scene.recv_timeout(Duration::from_millis(5)) {
             world
                 .request("reset", reset_request(&scene, &initial, &mut rng))
                 .map_err(|e| fail(e.to_string()))?;
             trial = Some(scene.trial);
+            placed = true;
         }
-        if Instant::now() >= next_pose {
+        if placed && Instant::now() >= next_pose {
             next_pose += pose_period;
             publish_pose(&mut world, &ports.cube_pose).map_err(|e| fail(e.to_string()))?;
         }
