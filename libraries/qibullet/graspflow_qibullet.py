@@ -317,8 +317,8 @@ class Trial:
             if not any(self.opened[a] and hands[a] <= HAND_OPEN for a in hands):
                 self.moved_open_mm = self.moved_mm
         if table_hit is not None:
-            link = table_hit
-            return self.finish(now, False, "collision", f"{link} touched the table {now - self.start:.2f} s after the reset")
+            self.arm = "right" if table_hit[:1] in "Rr" else "left"  # the arm the touching link is on
+            return self.finish(now, False, "collision", f"{table_hit} touched the table {now - self.start:.2f} s after the reset")
         self.watch_hands(now, hands)
         if self.verdict is not None or self.closed_at is None:
             if now - self.start > self.timeout and self.verdict is None:
@@ -499,32 +499,29 @@ class World:
             self.motion.execute(self.sim_time, names, angles, timings)
         return {"ok": True}
 
-    def stop(self, request):
+    def known(self, request):
+        """The request's joint names, each one of this Pepper's."""
         names = [str(n) for n in request["names"]]
         for name in names:
             if name not in self.joints.names:
                 raise ValueError(f"joint {name}: not a joint of the robot description")
+        return names
+
+    def stop(self, request):
+        names = self.known(request)
         with self.lock:
             self.motion.hold(names)
         return {"ok": True}
 
     def set_angles(self, request):
-        names = [str(n) for n in request["names"]]
-        angles = [float(a) for a in request["angles"]]
-        fraction = float(request["fraction"])
-        if len(names) != len(angles) or not 0.0 < fraction <= 1.0:
-            raise ValueError("set_angles needs one angle per name and a fraction in (0, 1]")
-        for name, angle in zip(names, angles):
-            self.check_joint(name, angle)
+        self.known(request)
+        names, angles, fraction = naoqi.set_angles_request(request, self.joints.limits)
         with self.lock:
             self.motion.set_angles(names, angles, fraction)
         return {"ok": True}
 
     def angles(self, request):
-        names = [str(n) for n in request["names"]]
-        for name in names:
-            if name not in self.joints.names:
-                raise ValueError(f"joint {name}: not a joint of the robot description")
+        names = self.known(request)
         with self.lock:
             positions = [self.joints.measured(name) for name in names]
         noise = self.rng.normal(0.0, self.encoder_noise, len(names)) if self.encoder_noise > 0 else [0.0] * len(names)

@@ -105,6 +105,18 @@ def angle_lists(request, limits):
     return [str(n) for n in names], angles, timings
 
 
+def set_angles_request(request, limits):
+    """A `set_angles` request's names, angles and speed fraction, once checked against `limits`."""
+    names = [str(n) for n in request["names"]]
+    angles = [float(a) for a in request["angles"]]
+    fraction = float(request["fraction"])
+    if len(names) != len(angles) or not 0.0 < fraction <= 1.0:
+        raise ValueError("set_angles needs one angle per name and a fraction in (0, 1]")
+    for name, angle in zip(names, angles):
+        check_angle(limits, name, angle)
+    return names, angles, fraction
+
+
 class Robot:
     def __init__(self, url, wake_up, limits, calibration):
         self.limits = limits
@@ -146,14 +158,7 @@ class Robot:
             self.motion.killTasksUsingResources([str(n) for n in request["names"]])
             return {"ok": True}
         if op == "set_angles":
-            names = [str(n) for n in request["names"]]
-            angles = [float(a) for a in request["angles"]]
-            fraction = float(request["fraction"])
-            if len(names) != len(angles) or not 0.0 < fraction <= 1.0:
-                raise ValueError("set_angles needs one angle per name and a fraction in (0, 1]")
-            for name, angle in zip(names, angles):
-                check_angle(self.limits, name, angle)
-            self.motion.setAngles(names, angles, fraction)
+            self.motion.setAngles(*set_angles_request(request, self.limits))
             return {"ok": True}
         if op == "angles":
             positions = self.motion.getAngles([str(n) for n in request["names"]], True)

@@ -43,6 +43,17 @@ impl Aabb {
     }
 }
 
+/// How thick a table's top board is taken to be: a link inside it is in the table.
+pub const TABLE_TOP_THICKNESS_M: f64 = 0.03;
+
+/// A table's top board: `TABLE_TOP_THICKNESS_M` under `top_z_m`, over `x_m` by `y_m` (torso frame).
+pub fn table_top(top_z_m: f64, x_m: (f64, f64), y_m: (f64, f64)) -> Aabb {
+    Aabb {
+        min: Point3::new(x_m.0, y_m.0, top_z_m - TABLE_TOP_THICKNESS_M),
+        max: Point3::new(x_m.1, y_m.1, top_z_m),
+    }
+}
+
 /// The nearest a link comes to a box: its clearance (negative: the depth inside) and its name.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Nearest {

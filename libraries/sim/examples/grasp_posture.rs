@@ -6,24 +6,16 @@
 
 use graspflow_robot::collision::{arm_shape, nearest, Aabb};
 use graspflow_robot::{ik, Arm, ArmAngles, Pepper, ToolPoint};
-use graspflow_sim::scene::{marked_positions, TABLE_TOP_Z_M, TABLE_X_M, TABLE_Y_M};
-use nalgebra::Point3;
+use graspflow_sim::contact::table_box;
+use graspflow_sim::scene::{marked_positions, TABLE_TOP_Z_M};
+use graspflow_sim::Rng;
 
 fn main() -> anyhow::Result<()> {
     let pepper = Pepper::load_default()?;
     let candidates: usize = std::env::args().nth(1).map_or(Ok(100), |a| a.parse())?;
-    let table = Aabb {
-        min: Point3::new(TABLE_X_M.0, TABLE_Y_M.0, TABLE_TOP_Z_M - 0.03),
-        max: Point3::new(TABLE_X_M.1, TABLE_Y_M.1, TABLE_TOP_Z_M),
-    };
+    let table = table_box(TABLE_TOP_Z_M);
     let limits = pepper.limits(Arm::Left);
-    let mut state = 0x1234_5678_u64;
-    let mut uniform = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Rng::new(0x1234_5678);
     let mut best = (f64::NEG_INFINITY, [0.0; 5]);
     let start: Vec<f64> = std::env::args().skip(2).map(|a| a.parse()).collect::<Result<_, _>>()?;
     if start.len() == 5 {
@@ -34,9 +26,9 @@ fn main() -> anyhow::Result<()> {
         let local = best.0 > -0.01;
         let posture: ArmAngles = std::array::from_fn(|j| {
             if local {
-                (around[j] + 0.3 * (uniform() - 0.5)).clamp(limits[j].0, limits[j].1)
+                (around[j] + 0.3 * (rng.uniform() - 0.5)).clamp(limits[j].0, limits[j].1)
             } else {
-                limits[j].0 + (limits[j].1 - limits[j].0) * uniform()
+                limits[j].0 + (limits[j].1 - limits[j].0) * rng.uniform()
             }
         });
         let score = score(&pepper, &posture, &table);

@@ -7,10 +7,11 @@
 
 use graspflow_robot::collision::{arm_shape, nearest, Aabb};
 use graspflow_robot::{Arm, Pepper, ARM_JOINTS};
+use graspflow_sim::contact::table_box;
 use graspflow_sim::demonstrator::{Demonstrator, DemonstratorConfig};
 use graspflow_sim::render::Renderer;
-use graspflow_sim::scene::{marked_positions, Placement, TABLE_TOP_Z_M, TABLE_X_M, TABLE_Y_M};
-use nalgebra::Point3;
+use graspflow_sim::scene::{marked_positions, Placement, TABLE_TOP_Z_M};
+use graspflow_sim::Rng;
 
 fn main() -> anyhow::Result<()> {
     let pepper = Pepper::load_default()?;
@@ -24,10 +25,7 @@ fn main() -> anyhow::Result<()> {
         .filter(|p| !search || corners(p))
         .map(|p| demonstrator.demonstrate(p, 1))
         .collect::<Result<_, _>>()?;
-    let table = Aabb {
-        min: Point3::new(TABLE_X_M.0, TABLE_Y_M.0, TABLE_TOP_Z_M - 0.03),
-        max: Point3::new(TABLE_X_M.1, TABLE_Y_M.1, TABLE_TOP_Z_M),
-    };
+    let table = table_box(TABLE_TOP_Z_M);
     let (mut worst_table, mut worst_cube) = ((f64::INFINITY, String::new()), (f64::INFINITY, String::new()));
     if search {
         return local_search(&pepper, &demos, &table, &args);
@@ -61,18 +59,26 @@ fn main() -> anyhow::Result<()> {
 
 type Worst = (f64, String);
 
+/// The `k`th of the 3^5 corners of the +-0.2 rad grid around `start` (the hand unchanged).
+fn corner(start: &[f64; ARM_JOINTS + 1], k: usize) -> [f64; ARM_JOINTS + 1] {
+    let mut q = *start;
+    let mut code = k;
+    for angle in q.iter_mut().take(ARM_JOINTS) {
+        *angle += 0.2 * ((code % 3) as f64 - 1.0);
+        code /= 3;
+    }
+    q
+}
+
 /// Whether every corner of the +-0.2 rad grid around the left-arm `start` is within the joint
 /// limits and NAOqi's elbow anti-collision range (a trial's start must be a state the robot may be
 /// in).
 fn corners_within_limits(pepper: &Pepper, start: &[f64; 5]) -> bool {
     let limits = pepper.limits(Arm::Left);
-    (0..243usize).all(|corner| {
-        let mut code = corner;
-        let q: [f64; 5] = std::array::from_fn(|j| {
-            let v = start[j] + 0.2 * ((code % 3) as f64 - 1.0);
-            code /= 3;
-            v
-        });
+    (0..243usize).all(|k| {
+        let mut q = [0.0; ARM_JOINTS + 1];
+        q[..ARM_JOINTS].copy_from_slice(start);
+        let q = corner(&q, k);
         let (lower, upper) = graspflow_robot::anticollision::elbow_roll_limits(Arm::Left, q[2]);
         q.iter().zip(limits).all(|(v, (lo, hi))| (lo..=hi).contains(v)) && (lower..=upper).contains(&q[3])
     })
@@ -86,14 +92,8 @@ fn worst_over_corners(
     placement: &Placement,
 ) -> (Worst, Worst) {
     let (mut worst_table, mut worst_cube) = ((f64::INFINITY, String::new()), (f64::INFINITY, String::new()));
-    for corner in 0..243usize {
-        let mut from = *start;
-        let mut code = corner;
-        for angle in from.iter_mut().take(ARM_JOINTS) {
-            *angle += 0.2 * ((code % 3) as f64 - 1.0);
-            code /= 3;
-        }
-        let (t, c) = sweep(pepper, demo.arm, &from, &demo.final_angles, table, placement);
+    for k in 0..243usize {
+        let (t, c) = sweep(pepper, demo.arm, &corner(start, k), &demo.final_angles, table, placement);
         if t.0 < worst_table.0 {
             worst_table = t;
         }
@@ -112,13 +112,7 @@ fn local_search(
     table: &Aabb,
     args: &[f64],
 ) -> anyhow::Result<()> {
-    let mut state = 0x9e37_79b9_u64;
-    let mut uniform = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Rng::new(0x9e37_79b9);
     let limits = pepper.limits(Arm::Left);
     let score = |left: &[f64; 5]| {
         if !corners_within_limits(pepper, left) {
@@ -139,7 +133,7 @@ fn local_search(
     println!("{:.1} mm at {:?}", best_score * 1000.0, best);
     for _ in 0..args[5] as usize {
         let candidate: [f64; 5] =
-            std::array::from_fn(|j| (best[j] + 0.3 * (uniform() - 0.5)).clamp(limits[j].0, limits[j].1));
+            std::array::from_fn(|j| (best[j] + 0.3 * (rng.uniform() - 0.5)).clamp(limits[j].0, limits[j].1));
         let s = score(&candidate);
         if s > best_score {
             (best, best_score) = (candidate, s);

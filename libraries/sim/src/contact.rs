@@ -4,12 +4,9 @@
 //! the fingers and thumb that went into the cube, is a collision named by link, depth and time.
 
 use crate::scene::{Placement, TABLE_X_M, TABLE_Y_M};
-use graspflow_robot::collision::{arm_shape, nearest, Aabb, LinkShape};
+use graspflow_robot::collision::{arm_shape, nearest, table_top, Aabb, LinkShape};
 use graspflow_robot::{Arm, ArmAngles, Pepper};
-use nalgebra::Point3;
 
-/// The table top's thickness: a link inside it is in the table.
-pub const TABLE_THICKNESS_M: f64 = 0.03;
 /// How far the palm may press into the cube (its soft skin) before that counts as pushing
 /// through it.
 pub const PALM_ON_CUBE_TOLERANCE_M: f64 = 0.002;
@@ -38,12 +35,9 @@ pub struct ContactJudge {
     collision: [Option<Collision>; 2],
 }
 
-/// The table top under `cube` (or the demonstrations' table), as a box in the torso frame.
+/// The scene's table top at height `top_z_m`, as a box in the torso frame.
 pub fn table_box(top_z_m: f64) -> Aabb {
-    Aabb {
-        min: Point3::new(TABLE_X_M.0, TABLE_Y_M.0, top_z_m - TABLE_THICKNESS_M),
-        max: Point3::new(TABLE_X_M.1, TABLE_Y_M.1, top_z_m),
-    }
+    table_top(top_z_m, TABLE_X_M, TABLE_Y_M)
 }
 
 impl ContactJudge {

@@ -51,8 +51,9 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
 enum Source {
     Sim(Subscriber<Image>),
     /// `ALVideoDevice` through the NAOqi sidecar (a real Pepper, or qiBullet's world), each frame
-    /// remapped to the reference camera when one is set.
-    Naoqi(NaoqiSidecar, Option<Remap>),
+    /// remapped to the reference camera when one is set; with the calibration `camera_info` says
+    /// (the reference's, else the camera's own).
+    Naoqi(NaoqiSidecar, Option<Remap>, Calibration),
     Folder(FolderSource),
     #[cfg(feature = "opencv")]
     Capture(crate::capture::CaptureSource),
@@ -92,8 +93,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     }
     camera.info = camera_info_output(ctx, camera.width as u32, camera.height as u32)?;
     let mut source = open_source(ctx)?;
-    if let (Source::Naoqi(sidecar, remap), Some((calibration, _))) = (&mut source, camera.info.as_mut()) {
-        *calibration = published_calibration(ctx, sidecar, remap.as_ref())?;
+    if let (Source::Naoqi(_, _, published), Some((calibration, _))) = (&source, camera.info.as_mut()) {
+        *calibration = *published;
     }
     let output = ctx.output::<Image>("image")?;
     let period = Duration::from_secs_f64(1.0 / ctx.param_or("fps", 30.0)?);
@@ -130,19 +131,6 @@ fn camera_info_output(
     Ok(ctx.optional_output("camera_info")?.map(|output| (calibration, output)))
 }
 
-/// What the naoqi source's `camera_info` says: the reference camera when frames are remapped to
-/// it, else the camera's own calibration.
-fn published_calibration(
-    ctx: &Context,
-    sidecar: &mut NaoqiSidecar,
-    remap: Option<&Remap>,
-) -> Result<Calibration, NodeError> {
-    match remap {
-        Some(remap) => Ok(*remap.reference()),
-        None => sidecar.camera_info().map_err(|e| failed(ctx, SourceError::Naoqi(e.to_string()))),
-    }
-}
-
 /// The sidecar named by `naoqi_sidecar`, and the remap of its camera to `reference`.
 fn open_naoqi(ctx: &Context) -> Result<Source, NodeError> {
     let address: String = ctx.param_or("naoqi_sidecar", DEFAULT_SIDECAR.to_string())?;
@@ -158,7 +146,8 @@ fn open_naoqi(ctx: &Context) -> Result<Source, NodeError> {
         }
     };
     tracing::info!(fx = own.fx, fy = own.fy, cx = own.cx, cy = own.cy, %reference, "NAOqi camera");
-    Ok(Source::Naoqi(sidecar, remap))
+    let published = remap.as_ref().map_or(own, |remap| *remap.reference());
+    Ok(Source::Naoqi(sidecar, remap, published))
 }
 
 /// Why the configured source did not open.
@@ -253,7 +242,7 @@ impl Camera {
                 Err(err) => Next::Skip(err.to_string()),
             },
             Source::Folder(folder) => self.file_frame(folder.next_frame()),
-            Source::Naoqi(sidecar, remap) => self.naoqi_frame(sidecar, remap.as_ref()),
+            Source::Naoqi(sidecar, remap, _) => self.naoqi_frame(sidecar, remap.as_ref()),
             #[cfg(feature = "opencv")]
             Source::Capture(capture) => self.file_frame(capture.next_frame()),
         }

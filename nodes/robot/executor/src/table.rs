@@ -3,15 +3,12 @@
 //! from its top over the whole motion, the hand closed at the end included.
 
 use crate::plan::Plan;
-use graspflow_robot::collision::{arm_shape, nearest, Aabb};
+use graspflow_robot::collision::{arm_shape, nearest, table_top};
 use graspflow_robot::{ArmAngles, Pepper, ARM_JOINTS};
-use nalgebra::Point3;
 
 /// How finely a plan is sampled: a link moving at the arm's top speed travels under 1 cm between
 /// samples.
 const SAMPLE_SECS: f64 = 0.005;
-/// The top board's thickness the check assumes.
-const TOP_THICKNESS_M: f64 = 0.03;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableScene {
@@ -37,14 +34,6 @@ pub struct TableGuard {
 }
 
 impl TableGuard {
-    fn table(&self) -> Aabb {
-        let TableScene { top_z_m, x_m, y_m, .. } = self.scene;
-        Aabb {
-            min: Point3::new(x_m.0, y_m.0, top_z_m - TOP_THICKNESS_M),
-            max: Point3::new(x_m.1, y_m.1, top_z_m),
-        }
-    }
-
     /// The first moment of `plan` (then of its goal with the hand at `closed_hand`) at which a
     /// link comes nearer the table than the margin.
     pub fn check(&self, plan: &Plan, closed_hand: Option<f64>) -> Result<(), TooClose> {
@@ -64,8 +53,9 @@ impl TableGuard {
     fn check_row(&self, plan: &Plan, row: &[f64], opening: f64, at_secs: f64) -> Result<(), TooClose> {
         let angles: ArmAngles = std::array::from_fn(|j| row.get(j).copied().unwrap_or(0.0));
         let shape = arm_shape(&self.pepper, plan.arm, &angles, opening);
-        match nearest(&shape, &self.table()) {
-            Some(near) if near.clearance_m < self.scene.margin_m => {
+        let TableScene { top_z_m, x_m, y_m, margin_m } = self.scene;
+        match nearest(&shape, &table_top(top_z_m, x_m, y_m)) {
+            Some(near) if near.clearance_m < margin_m => {
                 Err(TooClose { link: near.link, at_secs, clearance_m: near.clearance_m })
             }
             _ => Ok(()),

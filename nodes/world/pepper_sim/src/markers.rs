@@ -2,13 +2,13 @@
 //! `visualization_msgs/Marker`s in the torso frame. Simulation only, like `/sim/scene`: a viewer
 //! may show where the cube truly is; no robot-side node subscribes to it.
 
+use graspflow_robot::collision::TABLE_TOP_THICKNESS_M;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::{Point, Pose, Vector3};
 use graspflow_schemas::std_msgs::{ColorRGBA, Header};
 use graspflow_schemas::visualization_msgs::{Marker, MARKER_ADD, MARKER_CUBE, MARKER_DELETE};
 use graspflow_sim::scene::{Placement, CUBE_SIDE_M, MARK_SIDE_M, TABLE_TOP_Z_M, TABLE_X_M, TABLE_Y_M};
 
-const TABLE_THICKNESS_M: f64 = 0.02;
 const MARK_THICKNESS_M: f64 = 0.001;
 
 /// The table (at the cube's table height, else the demonstrations'), then the cube and its mark
@@ -18,10 +18,10 @@ pub fn scene_markers(cube: Option<Placement>, stamp: Time) -> [Marker; 3] {
     let table_centre = Point {
         x: (TABLE_X_M.0 + TABLE_X_M.1) / 2.0,
         y: (TABLE_Y_M.0 + TABLE_Y_M.1) / 2.0,
-        z: table_top_z_m - TABLE_THICKNESS_M / 2.0,
+        z: table_top_z_m - TABLE_TOP_THICKNESS_M / 2.0,
     };
     let table_size =
-        Vector3 { x: TABLE_X_M.1 - TABLE_X_M.0, y: TABLE_Y_M.1 - TABLE_Y_M.0, z: TABLE_THICKNESS_M };
+        Vector3 { x: TABLE_X_M.1 - TABLE_X_M.0, y: TABLE_Y_M.1 - TABLE_Y_M.0, z: TABLE_TOP_THICKNESS_M };
     let table = box_marker(("table", 0), table_centre, table_size, ColorRGBA::new(0.1, 0.1, 0.1, 1.0), stamp);
     let Some(cube) = cube else {
         return [table, deleted(("cube", 0), stamp), deleted(("cube", 1), stamp)];

@@ -127,7 +127,7 @@ fn pass_verdict(
 }
 
 fn launch(ctx: &Context) -> Result<WorldLaunch, NodeError> {
-    let python: PathBuf = ctx.param_or_else("python", || Ok::<_, NodeError>(default_python()))?;
+    let python: PathBuf = ctx.param_or("python", default_python())?;
     let script: PathBuf = ctx.param_or_else("script", graspflow_assets::qibullet_world)?;
     Ok(WorldLaunch {
         python,

@@ -39,7 +39,7 @@ pub fn grasp_result(trial: u32, verdict: &Value) -> GraspResult {
         header: Header::new(Time::now(), "torso"),
         trial,
         success: verdict["success"] == true && failure.is_empty(),
-        arm: arm_of(verdict),
+        arm: if verdict["arm"] == "right" { ARM_RIGHT } else { ARM_LEFT },
         hand_error_mm: number("hand_error_mm"),
         lateral_error_mm: number("lateral_error_mm"),
         vertical_error_mm: number("vertical_error_mm"),
@@ -47,20 +47,6 @@ pub fn grasp_result(trial: u32, verdict: &Value) -> GraspResult {
         tool_point: verdict["tool_point"].as_str().unwrap_or("qibullet").to_string(),
         failure,
         reason: verdict["reason"].as_str().unwrap_or_default().to_string(),
-    }
-}
-
-/// The verdict's arm; for a verdict before any hand closed (a collision), the arm of the link that
-/// touched (`R...`/`r_...` right, else left).
-fn arm_of(verdict: &Value) -> u8 {
-    let right = match verdict["arm"].as_str() {
-        Some(arm) => arm == "right",
-        None => verdict["reason"].as_str().is_some_and(|r| r.starts_with('R') || r.starts_with("r_")),
-    };
-    if right {
-        ARM_RIGHT
-    } else {
-        ARM_LEFT
     }
 }
 
