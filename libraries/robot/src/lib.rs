@@ -7,7 +7,8 @@
 //!   (`torso_from_camera`). Frames: torso, x forward, y left, z up; metres and radians.
 //! - [`anticollision`]: NAOqi's elbow limits as a function of elbow yaw.
 //! - [`collision`]: every arm link as spheres, and their clearance to a box (a table, a cube).
-//! - [`ik`]: position IK of a tool point within joint and anti-collision limits.
+//! - [`ik`]: position IK of a tool point within joint and anti-collision limits; [`grasp_ik`]: IK
+//!   of a whole grasp pose (a wrist-frame point at a target, a wrist-frame direction pointing up).
 //! - [`LinkJoint`] and [`Description::link_joints`]: the whole joint tree, for a transform tree.
 //! - [`camera`]: the bottom camera's calibration; [`visuals`]: a stick figure for viewers.
 
@@ -15,6 +16,7 @@ pub mod anticollision;
 pub mod camera;
 mod chain;
 pub mod collision;
+pub mod grasp_ik;
 pub mod ik;
 mod pepper;
 mod tool;
