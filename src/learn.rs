@@ -20,11 +20,15 @@ pub struct CollectArgs {
     images: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The scripted person: `pepper_sim` grasps as our simulator's judge accepts, `qibullet` as
+    /// Bullet's Pepper holds the cube (libraries/qibullet/FINDINGS.md).
+    #[arg(long, default_value = "pepper_sim")]
+    demonstrator: String,
 }
 
 impl CollectArgs {
     pub fn run(self) -> Result<()> {
-        let written = sim_collect::collect_to_file(&self.output, self.images, self.seed)?;
+        let written = sim_collect::collect_to_file(&self.output, &self.demonstrator, self.images, self.seed)?;
         println!("{written}");
         Ok(())
     }
@@ -43,6 +47,10 @@ pub struct TrainCli {
     /// Demonstration images over the 24 positions (the paper's 574).
     #[arg(long, default_value_t = 574)]
     images: usize,
+    /// The scripted person collecting from the simulator: `pepper_sim` or `qibullet` (see
+    /// `graspflow collect --help`).
+    #[arg(long, default_value = "pepper_sim", conflicts_with = "demos")]
+    demonstrator: String,
     /// The most mini-batch steps per network (the paper's iterations); early stopping may end a
     /// network sooner.
     #[arg(long, default_value_t = TrainConfig::default().iterations)]
@@ -109,13 +117,14 @@ impl TrainCli {
         self.check()?;
         let (add_comparisons_only, images) = (self.add_comparisons, self.images);
         let demos_file = self.demos.clone();
+        let demonstrator = self.demonstrator.clone();
         let options = self.options();
         if add_comparisons_only {
             return Ok(add_comparisons(&options)?);
         }
         let demos = match demos_file {
             Some(path) => recorded(&path)?,
-            None => sim_collect::collect_from_sim(images, options.seed)?,
+            None => sim_collect::collect_from_sim(&demonstrator, images, options.seed)?,
         };
         Ok(train_model(&options, demos)?)
     }

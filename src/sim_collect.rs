@@ -5,6 +5,7 @@
 use anyhow::Result;
 use graspflow_robot::Pepper;
 use graspflow_sim::collection::{for_each_view, SimView};
+use graspflow_sim::demonstrator::DemonstratorConfig;
 use graspflow_sim::scene::marked_positions;
 use graspflow_training::demos::{DemoWriter, Written};
 use graspflow_training::progress::progress_bar;
@@ -32,28 +33,31 @@ pub fn positions_y_m() -> Vec<f64> {
     marked_positions().iter().map(|p| p.y_m).collect()
 }
 
-/// The collection, detected: the samples and the frames without a detection.
-pub fn collect_from_sim(images: usize, seed: u64) -> Result<Demonstrations> {
-    eprintln!("collecting {images} demonstration images from the simulator (seed {seed})");
+/// The collection, detected: the samples and the frames without a detection. `demonstrator` names
+/// the scripted person (`DemonstratorConfig::named`).
+pub fn collect_from_sim(demonstrator: &str, images: usize, seed: u64) -> Result<Demonstrations> {
+    let config = DemonstratorConfig::named(demonstrator)?;
+    eprintln!("collecting {images} demonstration images from the simulator (seed {seed}, demonstrator {demonstrator})");
     let mut maker = SampleMaker::new();
     let bar = progress_bar(images as u64, "rendering and detecting");
     let pepper = Pepper::load_default()?;
-    for_each_view(&pepper, images, seed, |sim| -> Result<()> {
+    for_each_view(&pepper, config, images, seed, |sim| -> Result<()> {
         bar.inc(1);
         let view = view(&sim);
         Ok(maker.add(&view.shown, &view.image)?)
     })?;
     bar.finish_and_clear();
-    let source = "pepper_sim scripted demonstrator".to_string();
+    let source = format!("pepper_sim rendering, {demonstrator} scripted demonstrator");
     Ok(Demonstrations { samples: maker.samples, missed: maker.missed, source })
 }
 
 /// `graspflow collect`: the collection written to `out` as an MCAP recording.
-pub fn collect_to_file(out: &Path, images: usize, seed: u64) -> Result<Written> {
+pub fn collect_to_file(out: &Path, demonstrator: &str, images: usize, seed: u64) -> Result<Written> {
+    let config = DemonstratorConfig::named(demonstrator)?;
     let mut writer = DemoWriter::create(out, images, seed)?;
     let pepper = Pepper::load_default()?;
     let bar = progress_bar(images as u64, "rendering and recording");
-    for_each_view(&pepper, images, seed, |sim| -> Result<()> {
+    for_each_view(&pepper, config, images, seed, |sim| -> Result<()> {
         bar.inc(1);
         Ok(writer.write_view(&view(&sim))?)
     })?;

@@ -109,7 +109,7 @@ def wait(seconds):
     time.sleep(seconds)
 
 
-def run_trial(robot, world, x, y, table_top=0.010):
+def run_trial(robot, world, x, y, table_top=0.010, aim_error=(0.0, 0.0)):
     side = "left" if y > 0 else "right"
     prefix = side[0].upper()
     arm = [prefix + joint for joint in recipe.ARM_JOINTS]
@@ -121,7 +121,8 @@ def run_trial(robot, world, x, y, table_top=0.010):
     angles = list(start) + [recipe.HAND_START] + list(recipe.start_state(other)) + [recipe.HAND_START]
     world.ok("reset", cube_x_m=x, cube_y_m=y, table_top_z_m=table_top, arm_start={"names": names, "angles": angles},
              head={"yaw": 0.0, "pitch": 0.3})
-    goal = recipe.grasp_pose(side, x, y, table_top)
+    # The hand aims at where a learned model might put it: aim_error (m, torso x and y) off the cube.
+    goal = recipe.grasp_pose(side, x + aim_error[0], y + aim_error[1], table_top)
     t0 = time.time()
     robot.ok("execute", **cubic_plan(arm + [hand], list(start) + [recipe.HAND_START], list(goal) + [recipe.HAND_OPEN], recipe.APPROACH_SECS))
     wait(recipe.APPROACH_SECS + recipe.SETTLE_SECS)
@@ -145,6 +146,8 @@ def main():
     parser.add_argument("--random", type=int, default=0, help="this many random cube positions instead of the fixed four")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--json", help="append each verdict to this file, one JSON line each")
+    parser.add_argument("--aim-error-mm", type=float, default=0.0,
+                        help="aim each grasp this far (mm, a random direction on the table) from the cube")
     parser.add_argument("--physics", action="append", default=[], metavar="NAME=VALUE", help="passed on to the world")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
@@ -158,7 +161,10 @@ def main():
         world.ok("reset", cube_x_m=0.25, cube_y_m=-0.1, table_top_z_m=0.01)
         check_camera(robot)
         for x, y in cubes:
-            verdict = run_trial(robot, world, x, y)
+            turn = float(rng.uniform(0.0, 2.0 * np.pi))
+            aim = (args.aim_error_mm / 1000.0 * np.cos(turn), args.aim_error_mm / 1000.0 * np.sin(turn))
+            verdict = run_trial(robot, world, x, y, aim_error=aim)
+            verdict.update(aim_error_mm=[round(a * 1000.0, 1) for a in aim])
             failures += not verdict.get("success")
             print(json.dumps(verdict), flush=True)
             if args.json:

@@ -3,7 +3,9 @@
 //! start to the grasp, sampled every 1 % of its duration, with every link's shape against the
 //! table top and (all but the fingers) against the cube.
 //!
-//!   cargo run --release -p graspflow-sim --example start_clearance -- [sp sr ey er wy]
+//!   cargo run --release -p graspflow-sim --example start_clearance -- [DEMONSTRATOR] [sp sr ey er wy]
+//!
+//! DEMONSTRATOR: `pepper_sim` (the default) or `qibullet`, whose grasps are measured.
 
 use graspflow_robot::collision::{arm_shape, nearest, Aabb};
 use graspflow_robot::{Arm, Pepper, ARM_JOINTS};
@@ -16,9 +18,17 @@ use graspflow_sim::Rng;
 fn main() -> anyhow::Result<()> {
     let pepper = Pepper::load_default()?;
     let renderer = Renderer::new(pepper.clone(), Default::default());
-    let args: Vec<f64> = std::env::args().skip(1).map(|a| a.parse()).collect::<Result<_, _>>()?;
+    let mut words: Vec<String> = std::env::args().skip(1).collect();
+    let config = match words.first().filter(|w| w.parse::<f64>().is_err()) {
+        Some(name) => DemonstratorConfig::named(name)?,
+        None => DemonstratorConfig::default(),
+    };
+    if words.first().is_some_and(|w| w.parse::<f64>().is_err()) {
+        words.remove(0);
+    }
+    let args: Vec<f64> = words.iter().map(|a| a.parse()).collect::<Result<_, _>>()?;
     let search = args.len() == ARM_JOINTS + 1;
-    let mut demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), 0);
+    let mut demonstrator = Demonstrator::new(&pepper, &renderer, config, 0);
     let corners = |p: &Placement| p.y_m.abs() < 0.05 || p.y_m.abs() > 0.25;
     let demos: Vec<_> = marked_positions()
         .into_iter()

@@ -20,15 +20,17 @@ pub struct SimView<'a> {
     pub frame: Frame,
 }
 
-/// `images` views over the marked positions, each handed to `visit` in order.
+/// `images` views over the marked positions, demonstrated by the person `config` describes, each
+/// handed to `visit` in order.
 pub fn for_each_view<E: From<DemonstrationError>>(
     pepper: &Pepper,
+    config: DemonstratorConfig,
     images: usize,
     seed: u64,
     mut visit: impl FnMut(SimView) -> Result<(), E>,
 ) -> Result<(), E> {
     let renderer = Renderer::new(pepper.clone(), Intrinsics::default());
-    let mut demonstrator = Demonstrator::new(pepper, &renderer, DemonstratorConfig::default(), seed);
+    let mut demonstrator = Demonstrator::new(pepper, &renderer, config, seed);
     let mut rng = Rng::new(seed ^ 0xc011_ec75);
     let positions = marked_positions();
     for (position, (placement, views)) in

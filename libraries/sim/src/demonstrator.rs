@@ -5,13 +5,18 @@
 //! posture (a person keeps a similar posture from one grasp to the next), and looks at the cube from
 //! several head orientations, so that the paper's collection (24 positions, 574 images) can be
 //! reproduced. Every choice is drawn from one seed.
+//!
+//! Two people: [`DemonstratorConfig::default`] grasps the way our simulator's judge accepts (the
+//! hand point over the cube), [`DemonstratorConfig::qibullet`] the way Bullet's Pepper holds the
+//! cube (a whole hand pose found in `libraries/qibullet/FINDINGS.md`).
 
 use crate::render::Renderer;
 use crate::rng::Rng;
 use crate::scene::Placement;
+use graspflow_robot::grasp_ik::{solve_grasp, WristGrasp};
 use graspflow_robot::ik::{self, Unreachable};
 use graspflow_robot::{Arm, ArmAngles, Pepper, ToolPoint, ARM_JOINTS};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, Unit, Vector3};
 
 /// How the demonstrator behaves.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,6 +39,11 @@ pub struct DemonstratorConfig {
     /// 7 mm from the cube at the band's corners (found by
     /// `cargo run --release -p graspflow-sim --example grasp_posture`).
     pub grasp_posture_rad: ArmAngles,
+    /// `None`: the hand point at the cube's grasp point, nearest `grasp_posture_rad`. `Some`: the
+    /// whole wrist pose over the cube's centre, by IK from `grasp_posture_rad`.
+    pub wrist_grasp: Option<WristGrasp>,
+    /// The initial state the person starts from, left arm (the right arm's is its mirror), radians.
+    pub start_rad: ArmAngles,
     /// Head orientations are drawn in these ranges, radians, keeping those that see the mark at
     /// least `view_margin_px` inside the image.
     pub head_yaw_rad: (f64, f64),
@@ -52,9 +62,44 @@ impl Default for DemonstratorConfig {
             hand_initial: 0.3,
             hand_final: 0.9,
             grasp_posture_rad: [0.03, 0.57, -0.14, -1.19, -0.05],
+            wrist_grasp: None,
+            start_rad: [-0.1, 0.3, -1.2, -1.1, 0.0],
             head_yaw_rad: (-0.6, 0.6),
             head_pitch_rad: (-0.3, 0.5),
             view_margin_px: 15.0,
+        }
+    }
+}
+
+/// The grasp name `graspflow train --demonstrator` and the `qibullet` node take.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown demonstrator {0:?}: pepper_sim or qibullet")]
+pub struct UnknownDemonstrator(pub String);
+
+impl DemonstratorConfig {
+    /// The person demonstrating the grasp Bullet's Pepper holds (`libraries/qibullet/FINDINGS.md`,
+    /// the recipe of `grasp_recipe.py`): the cube's centre at (0.085, 0.005, -0.045) m in the right
+    /// wrist frame with the wrist direction (0, 0.25, 0.968) pointing up (the forearm level, the
+    /// hand rolled 14.5 degrees thumb side up), from a start 0.10 m above the band's centre.
+    pub fn qibullet() -> Self {
+        let up = Unit::new_normalize(Vector3::new(0.0, 0.25, (1.0_f64 - 0.25 * 0.25).sqrt()));
+        Self {
+            grasp_posture_rad: [0.146, 0.785, -0.090, -1.334, -0.307],
+            wrist_grasp: Some(WristGrasp {
+                wrist_from_object: Vector3::new(0.085, 0.005, -0.045),
+                up_in_wrist: up,
+            }),
+            start_rad: [-0.665, 0.657, 0.636, -1.386, -0.917],
+            ..Self::default()
+        }
+    }
+
+    /// `pepper_sim` (the default) or `qibullet`.
+    pub fn named(name: &str) -> Result<Self, UnknownDemonstrator> {
+        match name {
+            "pepper_sim" => Ok(Self::default()),
+            "qibullet" => Ok(Self::qibullet()),
+            _ => Err(UnknownDemonstrator(name.to_string())),
         }
     }
 }
@@ -88,6 +133,9 @@ pub struct Demonstrator<'a> {
     /// The person's initial state for each arm, demonstrated once per session (the paper has 2).
     initial: [[f64; ARM_JOINTS + 1]; 2],
 }
+
+/// A second start for a wrist grasp's IK, left arm, should the preferred posture not reach.
+const SPARE_GRASP_SEED_RAD: ArmAngles = [0.3, 0.7, -0.4, -1.3, 0.0];
 
 /// Head orientations tried per wanted view before giving up on a position.
 const VIEW_ATTEMPTS: usize = 200;
@@ -137,12 +185,23 @@ impl<'a> Demonstrator<'a> {
         arm: Arm,
         placement: &Placement,
     ) -> Result<[f64; ARM_JOINTS + 1], DemonstrationError> {
-        let target = placement.grasp_point() + self.scatter();
         let preferred = mirrored(arm, self.config.grasp_posture_rad);
-        let angles =
-            ik::solve_near(self.pepper, arm, self.config.tool, &target, &preferred).map_err(|source| {
-                DemonstrationError::Unreachable { x_m: placement.x_m, y_m: placement.y_m, source }
-            })?;
+        let solved = match self.config.wrist_grasp {
+            None => {
+                let target = placement.grasp_point() + self.scatter();
+                ik::solve_near(self.pepper, arm, self.config.tool, &target, &preferred)
+            }
+            Some(grasp) => {
+                let target = placement.cube_centre() + self.scatter();
+                let seeds = [preferred, mirrored(arm, SPARE_GRASP_SEED_RAD)];
+                solve_grasp(self.pepper, arm, &grasp, &target, &seeds)
+            }
+        };
+        let angles = solved.map_err(|source| DemonstrationError::Unreachable {
+            x_m: placement.x_m,
+            y_m: placement.y_m,
+            source,
+        })?;
         let mut final_angles = [self.config.hand_final; ARM_JOINTS + 1];
         final_angles[..ARM_JOINTS].copy_from_slice(&angles);
         Ok(final_angles)
@@ -181,19 +240,19 @@ impl<'a> Demonstrator<'a> {
     }
 }
 
-/// The demonstrated initial state: the hand held up in front of the chest, above the table, from
-/// where a joint-space cubic to any marked position's grasp keeps every link at least 8 mm above
-/// the table, even from starts perturbed by +-0.2 rad on every joint, each of which is within the
-/// joint and elbow anti-collision limits (measured by
-/// `cargo run --release -p graspflow-sim --example start_clearance -- -0.1 0.3 -1.2 -1.1 0`);
-/// varied per session.
+/// The demonstrated initial state, `config.start_rad` varied per session. The default's hand is held
+/// up in front of the chest, above the table, from where a joint-space cubic to any marked
+/// position's grasp keeps every link at least 8 mm above the table, even from starts perturbed by
+/// +-0.2 rad on every joint, each of which is within the joint and elbow anti-collision limits
+/// (measured by
+/// `cargo run --release -p graspflow-sim --example start_clearance -- -0.1 0.3 -1.2 -1.1 0`).
 fn initial_state(
     pepper: &Pepper,
     arm: Arm,
     config: &DemonstratorConfig,
     rng: &mut Rng,
 ) -> [f64; ARM_JOINTS + 1] {
-    let nominal = mirrored(arm, [-0.1, 0.3, -1.2, -1.1, 0.0]);
+    let nominal = mirrored(arm, config.start_rad);
     let varied: ArmAngles = std::array::from_fn(|i| nominal[i] + config.initial_scatter_rad * rng.gaussian());
     let angles = ik::clamp(arm, &pepper.limits(arm), varied);
     let mut initial = [config.hand_initial; ARM_JOINTS + 1];

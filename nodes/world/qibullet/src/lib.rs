@@ -23,7 +23,8 @@
 //! `~/.cache/graspflow/qibullet-venv/bin/python`), `script` (the shipped world program),
 //! `sidecar` (`/tmp/graspflow-qibullet/sidecar.sock`), `world_socket`
 //! (`/tmp/graspflow-qibullet/world.sock`), `seed` (0), `pose_rate_hz` (30), `startup_secs` (60),
-//! `urdf` (the committed Pepper, for the demonstrated start states).
+//! `urdf` (the committed Pepper, for the demonstrated start states), `demonstrator` (`qibullet`: the
+//! scripted person whose start states the trials begin near; `pepper_sim` for our simulator's).
 
 mod node;
 pub mod trial;

@@ -29,6 +29,7 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ParamInfo::new("pose_rate_hz", ParamKind::PositiveNumber, "rate of cube_pose (30)"),
         ParamInfo::new("startup_secs", ParamKind::Count, "how long the world may take to start (60)"),
         ParamInfo::new("urdf", ParamKind::String, "robot description (the committed Pepper)"),
+        ParamInfo::new("demonstrator", ParamKind::String, "whose start states trials begin near: qibullet or pepper_sim (qibullet)"),
     ],
     inputs: Ports::Fixed(&[PortInfo { name: "scene", msg_type: Some(SimScene::TYPE_NAME) }]),
     outputs: Ports::Fixed(&[
@@ -157,6 +158,11 @@ fn demonstrated_starts(ctx: &Context) -> Result<[[f64; ARM_JOINTS + 1]; 2], Node
     })?;
     let renderer = Renderer::new(pepper.clone(), Default::default());
     let seed = ctx.param_or("seed", 0)?;
-    let demonstrator = Demonstrator::new(&pepper, &renderer, DemonstratorConfig::default(), seed);
+    let name: String = ctx.param_or("demonstrator", "qibullet".to_string())?;
+    let config = DemonstratorConfig::named(&name).map_err(|err| NodeError::Failed {
+        node: ctx.id().to_string(),
+        message: format!("parameter demonstrator: {err}"),
+    })?;
+    let demonstrator = Demonstrator::new(&pepper, &renderer, config, seed);
     Ok([Arm::Left, Arm::Right].map(|arm| demonstrator.initial_state(arm)))
 }
