@@ -30,6 +30,8 @@ pub struct ExecutorConfig {
     /// the grasp. `None` leaves the hand where the trajectory put it.
     pub close_hand_to: Option<f64>,
     pub close_secs: f64,
+    /// After closing, hold still this long before lifting, so the fingers settle on the object.
+    pub grip_secs: f64,
     /// After closing, pitch the shoulder up by this much over `lift_secs` (0: no lift).
     pub lift_rad: f64,
     pub lift_secs: f64,
@@ -47,6 +49,7 @@ impl Default for ExecutorConfig {
             require_request: false,
             close_hand_to: None,
             close_secs: 0.6,
+            grip_secs: 0.0,
             lift_rad: 0.0,
             lift_secs: 1.0,
         }
@@ -64,6 +67,9 @@ pub enum Output {
     /// Motion of these joints must stop now: for backends that run trajectories themselves.
     Stop(Vec<String>),
 }
+
+/// Points of the lift's cubic: dense enough that a backend interpolating linearly stays smooth.
+const LIFT_POINTS: usize = 11;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Phase {
@@ -122,7 +128,8 @@ impl Executor {
         }
         let error = self.running.as_mut().map(|running| {
             let desired = running.plan.at(now_secs - running.started_secs);
-            let error = tracking_error(&running.plan.joint_names, &desired, &state);
+            let (names, desired) = tracked(running, &desired);
+            let error = tracking_error(&names, &desired, &state);
             running.max_error_rad = running.max_error_rad.max(error);
             error
         });
@@ -275,19 +282,10 @@ impl Executor {
         outputs
     }
 
-    /// How far the measured arm is from the goal; while closing and lifting, the hand is left
-    /// out, since a hand closing on a cube stalls short of its set-point.
+    /// How far the measured arm is from the goal (the hand left out once closing, see [`tracked`]).
     fn goal_error(&self, running: &Running) -> f64 {
         let Some((_, state)) = &self.measured else { return f64::INFINITY };
-        let closing = running.phase != Phase::Reach;
-        let (names, goal): (Vec<String>, Vec<f64>) = running
-            .plan
-            .joint_names
-            .iter()
-            .zip(running.plan.goal())
-            .filter(|(name, _)| !(closing && name.ends_with("Hand")))
-            .map(|(name, want)| (name.clone(), *want))
-            .unzip();
+        let (names, goal) = tracked(running, running.plan.goal());
         tracking_error(&names, &goal, state)
     }
 
@@ -301,19 +299,22 @@ impl Executor {
         }
     }
 
-    /// The shoulder pitched up by `lift_rad` (towards its upper reach: pitch decreases).
+    /// The shoulder pitched up by `lift_rad` (towards its upper reach: pitch decreases) along a
+    /// cubic that starts and ends at rest: a held object is not jerked out of the hand.
     fn lifting_plan(&self, running: &Running) -> Option<Plan> {
         if self.config.lift_rad <= 0.0 {
             return None;
         }
         let low = running.plan.goal().to_vec();
-        let mut high = low.clone();
-        *high.first_mut()? -= self.config.lift_rad;
-        Some(Plan {
-            times_secs: vec![0.0, self.config.lift_secs],
-            positions: vec![low, high],
-            ..running.plan.clone()
-        })
+        let (times_secs, positions) = (0..LIFT_POINTS)
+            .map(|k| {
+                let s = k as f64 / (LIFT_POINTS - 1) as f64;
+                let mut row = low.clone();
+                row[0] -= self.config.lift_rad * (3.0 * s * s - 2.0 * s * s * s);
+                (s * self.config.lift_secs, row)
+            })
+            .unzip();
+        Some(Plan { times_secs, positions, ..running.plan.clone() })
     }
 
     /// The hand closing at the reached goal, when configured and the plan moves a hand.
@@ -323,11 +324,12 @@ impl Executor {
         let open = running.plan.goal().to_vec();
         let mut shut = open.clone();
         shut[hand] = closed;
-        Some(Plan {
-            times_secs: vec![0.0, self.config.close_secs],
-            positions: vec![open, shut],
-            ..running.plan.clone()
-        })
+        let (mut times_secs, mut positions) = (vec![0.0, self.config.close_secs], vec![open, shut.clone()]);
+        if self.config.grip_secs > 0.0 {
+            times_secs.push(self.config.close_secs + self.config.grip_secs);
+            positions.push(shut);
+        }
+        Some(Plan { times_secs, positions, ..running.plan.clone() })
     }
 
     /// Stops the motion in progress (a violation, a sensor fault, or the robot backend failed):
@@ -361,6 +363,20 @@ impl Executor {
 
 fn header_of(plan: &Plan) -> Header {
     Header::new(plan.frame_stamp, "")
+}
+
+/// The joints whose tracking is checked, with their `desired` positions: while closing and
+/// lifting the hand is left out, since a hand closed on an object stalls short of its set-point.
+fn tracked(running: &Running, desired: &[f64]) -> (Vec<String>, Vec<f64>) {
+    let closing = running.phase != Phase::Reach;
+    running
+        .plan
+        .joint_names
+        .iter()
+        .zip(desired)
+        .filter(|(name, _)| !(closing && name.ends_with("Hand")))
+        .map(|(name, want)| (name.clone(), *want))
+        .unzip()
 }
 
 /// The largest gap between `desired` and the measured positions of `names`; infinite when one is

@@ -41,8 +41,9 @@
 //! `control_rate_hz` (50), `path_tolerance_rad` (0.25),
 //! `goal_tolerance_rad` (0.05), `goal_time_secs` (1.0), `watchdog_secs` (0.1),
 //! `start_tolerance_rad` (0.1), `max_acceleration_rad_per_s2` (40), `settle_secs` (0.5),
-//! `close_hand_to` (none: the hand stays), `close_secs` (0.6), `lift_rad` (0: after closing, pitch
-//! the shoulder up this much over `lift_secs`, 1.0, to lift what the hand holds),
+//! `close_hand_to` (none: the hand stays), `close_secs` (0.6), `grip_secs` (0: the closed hand held
+//! still before the lift), `lift_rad` (0: after closing, pitch the shoulder up this much over
+//! `lift_secs`, 1.0, along a cubic from rest to rest, to lift what the hand holds),
 //! `max_correction_rad` (0.05), `table_top_z_m`, `table_x_m`, `table_y_m` (`[lower, upper]`),
 //! `table_margin_m` (0.003),
 //! `urdf` (the committed Pepper).

@@ -34,6 +34,11 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ),
         ParamInfo::new("close_secs", ParamKind::PositiveNumber, "time the hand takes to close (0.6)"),
         ParamInfo::new(
+            "grip_secs",
+            ParamKind::Range(0.0, 10.0),
+            "closed hand held still before the lift (0)",
+        ),
+        ParamInfo::new(
             "lift_rad",
             ParamKind::Number,
             "after closing, pitch the shoulder up by this (0: no lift)",
@@ -228,6 +233,7 @@ fn config(ctx: &Context, require_request: bool) -> Result<ExecutorConfig, NodeEr
         require_request,
         close_hand_to: ctx.param_or("close_hand_to", d.close_hand_to)?,
         close_secs: ctx.param_or("close_secs", d.close_secs)?,
+        grip_secs: ctx.param_or("grip_secs", d.grip_secs)?,
         lift_rad: ctx.param_or("lift_rad", d.lift_rad)?,
         lift_secs: ctx.param_or("lift_secs", d.lift_secs)?,
     })

@@ -208,3 +208,53 @@ fn with_a_grasp_configured_the_hand_closes_at_the_goal_before_success() {
     assert_eq!(last[5], 0.02, "the hand was closed last");
     assert!(last[..5].iter().zip(GOAL).all(|(a, b)| (a - b).abs() < 1e-12), "the arm held its goal");
 }
+
+#[test]
+fn the_closed_hand_waits_its_grip_time_then_lifts_from_rest() {
+    let config = ExecutorConfig {
+        close_hand_to: Some(0.02),
+        close_secs: 0.5,
+        grip_secs: 0.3,
+        lift_rad: 0.15,
+        lift_secs: 1.0,
+        ..Default::default()
+    };
+    let mut executor = Executor::new(common::limits(), config);
+    executor.on_joint_state(0.0, measured(&START));
+    executor.on_trajectory(0.0, &trajectory(Time::now()));
+    let outputs = follow(&mut executor, 0.0, 5.5);
+    let states: Vec<&str> = statuses(&outputs).iter().map(|s| s.state.as_str()).collect();
+    assert_eq!(states, ["succeeded"], "{states:?}");
+    let pitches: Vec<f64> = commands(&outputs).iter().map(|c| c.position[0]).collect();
+    let lift_starts = pitches.iter().position(|p| *p < GOAL[0] - 1e-9).expect("the shoulder pitched up");
+    let hand_shut = commands(&outputs).iter().position(|c| c.position[5] == 0.02).expect("the hand closed");
+    assert!((lift_starts - hand_shut) as f64 * PERIOD_SECS >= 0.3 - 1e-9, "lifted before the grip time");
+    let first_step = GOAL[0] - pitches[lift_starts];
+    assert!(first_step < 0.15 * 0.01, "the lift jerked: {first_step} rad in the first period");
+    assert!((pitches.last().unwrap() - (GOAL[0] - 0.15)).abs() < 1e-9, "{:?}", pitches.last());
+}
+
+#[test]
+fn a_hand_stalled_on_the_object_is_not_a_tracking_error_once_closing() {
+    let config =
+        ExecutorConfig { close_hand_to: Some(0.02), close_secs: 0.5, lift_rad: 0.15, ..Default::default() };
+    let mut executor = Executor::new(common::limits(), config);
+    executor.on_joint_state(0.0, measured(&START));
+    executor.on_trajectory(0.0, &trajectory(Time::now()));
+    let (mut t, mut position, mut all) = (0.0, START.to_vec(), Vec::new());
+    while t < 5.0 {
+        t += PERIOD_SECS;
+        let mut state = measured(&START);
+        state.position = position.clone();
+        // Fingers closed on a cube stop at about 0.4 open, far from the 0.02 asked.
+        state.position[5] = state.position[5].max(0.4);
+        all.extend(executor.on_joint_state(t, state));
+        let outputs = executor.tick(t);
+        if let Some(command) = commands(&outputs).last() {
+            position = command.position.clone();
+        }
+        all.extend(outputs);
+    }
+    let states: Vec<&str> = statuses(&all).iter().map(|s| s.state.as_str()).collect();
+    assert_eq!(states, ["succeeded"], "{states:?}");
+}
