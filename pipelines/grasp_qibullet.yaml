@@ -31,7 +31,9 @@ nodes:
       cube_pose: {topic: /world/cube_pose}
   - id: trials
     program: trials
-    params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.2, trial_timeout_secs: 40, startup_timeout_secs: 120}
+    # Starts within 0.1 rad of the demonstrated one: at 0.2 the left ElbowRoll (-1.386) could leave
+    # its limit (-1.562), which qiBullet refuses.
+    params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.1, trial_timeout_secs: 40, startup_timeout_secs: 120}
     on_exit: shutdown
     inputs:
       grasp_result: {topic: /grasp_result}
@@ -76,9 +78,12 @@ nodes:
       head_commands: {topic: /head_commands}
       ready: {topic: /gaze/ready}
       status: {topic: /gaze/status}
+  # The model learned from demonstrations of the grasp Bullet's Pepper holds
+  # (graspflow train --demonstrator qibullet --out models/pepper-qibullet).
   - id: selector
     program: arm_selector
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    params: {model: models/pepper-qibullet}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -87,7 +92,7 @@ nodes:
   - id: generator
     program: trajectory_generator
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
-    params: {duration_secs: 2.5}
+    params: {model: models/pepper-qibullet, duration_secs: 3.0}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
       joint_states: {topic: /joint_states}
@@ -105,7 +110,10 @@ nodes:
       watchdog_secs: 0.5
       settle_secs: 0.0
       close_hand_to: 0.02
-      close_secs: 1.0
+      # The grasp of libraries/qibullet/FINDINGS.md: close over 0.6 s, let the fingers settle on the
+      # cube 0.3 s, then pitch the shoulder up 0.15 rad over 1 s (the cube rises about 40 mm).
+      close_secs: 0.6
+      grip_secs: 0.3
       lift_rad: 0.15
       lift_secs: 1.0
       table_top_z_m: 0.010
