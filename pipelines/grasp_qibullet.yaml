@@ -7,6 +7,8 @@
 #
 #   bash libraries/qibullet/setup.sh --accept-softbank-licence   (once: qibullet, pybullet, meshes)
 #   graspflow run pipelines/grasp_qibullet.yaml --set trials.count=100 --json
+#
+# Run it from the checkout: its model, models/pepper-qibullet, is named relative to the working folder.
 name: grasp-qibullet
 bus:
   prefix: grasp-qibullet

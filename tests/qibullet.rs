@@ -1,7 +1,9 @@
 //! SoftBank's qiBullet as the independent world (needs `bash libraries/qibullet/setup.sh
 //! --accept-softbank-licence`, which `.ci/run` runs): the world program's own self-test drives
 //! grasps through both its sockets and Bullet judges them (lifted 20 mm and held 1 s, no arm link
-//! on the table); a qiBullet world that cannot start is an error naming the set-up command.
+//! on the table); the whole grasp graph (`pipelines/grasp_qibullet.yaml`, the committed
+//! `models/pepper-qibullet`) lifts cubes in it; a qiBullet world that cannot start is an error
+//! naming the set-up command.
 
 mod common;
 
@@ -61,4 +63,47 @@ fn a_world_without_qibullet_is_an_error_naming_the_set_up() {
     let all = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(!out.status.success(), "{all}");
     assert!(all.contains("world") && all.contains("setup.sh --accept-softbank-licence"), "{all}");
+}
+
+/// `pipelines/grasp_qibullet.yaml` on a bus and sockets of its own, with the model by absolute path.
+fn isolated_qibullet(dir: &std::path::Path, prefix: &str) -> PathBuf {
+    let committed = std::fs::read_to_string(format!("{ROOT}/pipelines/grasp_qibullet.yaml")).expect("read pipeline");
+    let moved = committed
+        .replace("/tmp/graspflow-qibullet/", &format!("{}/", dir.display()))
+        .replace("model: models/pepper-qibullet", &format!("model: {ROOT}/models/pepper-qibullet"));
+    common::isolate(&moved, dir, prefix, "grasp-qibullet")
+}
+
+#[test]
+fn the_grasp_graph_lifts_cubes_in_qibullet_without_touching_the_table() {
+    let Some(_) = set_up() else { return };
+    let prefix = format!("gf-test-qibullet-{}", std::process::id());
+    let dir = std::env::temp_dir().join(&prefix);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let pipeline = isolated_qibullet(&dir, &prefix);
+    let sockets = [
+        format!("world.sidecar={}/sidecar.sock", dir.display()),
+        format!("world.world_socket={}/world.sock", dir.display()),
+    ];
+    let child = Command::new(GRASPFLOW)
+        .arg("run")
+        .arg(&pipeline)
+        .args(["--set", &sockets[0], "--set", &sockets[1], "--set", "trials.count=3", "--set", "trials.seed=7", "--json"])
+        .arg("--run-dir")
+        .arg(dir.join("runs"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn();
+    let out = common::finish(child.expect("graspflow run"), "the qiBullet grasp graph", Duration::from_secs(400));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("the last line is the JSON report");
+    assert_eq!(report["trials"], 3, "{report}");
+    // Bullet's hold is not certain on every cube (FINDINGS.md: about 19 in 20): one lift in three
+    // shows the graph grasps; any arm-table contact fails the test.
+    assert!(report["successes"].as_u64().is_some_and(|n| n >= 1), "{report}");
+    assert!(report["failures_by_reason"].get("collision").is_none(), "{report}");
+    assert!(report["min_table_clearance_mm"].as_f64().is_some_and(|mm| mm > 0.0), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -281,6 +281,9 @@ class Trial:
         self.moved_mm = 0.0
         self.clearance = (CLEARANCE_RANGE * 1000.0, None)  # (mm, link)
         self.moved_open_mm = 0.0  # before the hand began to close (the approach's push)
+        # Where the cube's centre was in the grasping wrist's frame (mm, the left arm mirrored to the
+        # right's) as the hand began to close: the aim, against the recipe's (85, 5, -45).
+        self.cube_in_wrist_mm = None
         self.held_since = None
         self.lifted = False
         self.last_touch = -1.0
@@ -292,6 +295,7 @@ class Trial:
             "lift_mm": round(self.lift_mm, 1), "min_table_clearance_mm": round(self.clearance[0], 1),
             "min_table_clearance_link": self.clearance[1], "cube_moved_mm": round(self.moved_mm, 1),
             "cube_moved_open_mm": round(self.moved_open_mm, 1), "elapsed_secs": round(now - self.start, 3),
+            "cube_in_wrist_mm": self.cube_in_wrist_mm,
         }
 
     def watch_hands(self, now, hands):
@@ -421,7 +425,19 @@ class World:
         if self.tick_count % CLEARANCE_EVERY == 0:
             self.trial.clearance = min(self.trial.clearance, self.table_clearance(), key=lambda c: c[0])
         hands = {"left": self.motion.setpoint["LHand"], "right": self.motion.setpoint["RHand"]}
+        if self.trial.cube_in_wrist_mm is None:
+            closing = [arm for arm in hands if self.trial.opened[arm] and hands[arm] <= HAND_OPEN]
+            if closing:
+                self.trial.cube_in_wrist_mm = self.cube_in_wrist_mm(closing[0])
         self.trial.update(self.sim_time, cube_bottom, touching, table_hit, hands)
+
+    def cube_in_wrist_mm(self, arm):
+        """The cube's centre in `arm`'s wrist frame, mm; y mirrored for the left arm."""
+        state = pb.getLinkState(self.robot, self.pepper.link_dict[arm[0] + "_wrist"].getIndex(), computeForwardKinematics=True)
+        cube = pb.getBasePositionAndOrientation(self.cube)[0]
+        inverse = pb.invertTransform(state[4], state[5])
+        x, y, z = pb.multiplyTransforms(inverse[0], inverse[1], cube, [0, 0, 0, 1])[0]
+        return [round(x * 1000.0, 1), round((-y if arm == "left" else y) * 1000.0, 1), round(z * 1000.0, 1)]
 
     def table_clearance(self):
         """(mm, link) of the arm link nearest the table."""

@@ -122,7 +122,8 @@ fn pass_verdict(
         return Ok(false);
     }
     let result = grasp_result(trial, verdict);
-    tracing::info!(trial, success = result.success, failure = %result.failure, reason = %result.reason, "trial");
+    // Bullet's whole verdict (the lift, the nearest link, where the cube sat in the wrist) is logged.
+    tracing::info!(trial, success = result.success, failure = %result.failure, verdict = %verdict, "trial");
     publish_if_wired(port, &result)?;
     Ok(true)
 }
