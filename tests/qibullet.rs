@@ -67,7 +67,8 @@ fn a_world_without_qibullet_is_an_error_naming_the_set_up() {
 
 /// `pipelines/grasp_qibullet.yaml` on a bus and sockets of its own, with the model by absolute path.
 fn isolated_qibullet(dir: &std::path::Path, prefix: &str) -> PathBuf {
-    let committed = std::fs::read_to_string(format!("{ROOT}/pipelines/grasp_qibullet.yaml")).expect("read pipeline");
+    let committed =
+        std::fs::read_to_string(format!("{ROOT}/pipelines/grasp_qibullet.yaml")).expect("read pipeline");
     let moved = committed
         .replace("/tmp/graspflow-qibullet/", &format!("{}/", dir.display()))
         .replace("model: models/pepper-qibullet", &format!("model: {ROOT}/models/pepper-qibullet"));
@@ -81,24 +82,28 @@ fn the_grasp_graph_lifts_cubes_in_qibullet_without_touching_the_table() {
     let dir = std::env::temp_dir().join(&prefix);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     let pipeline = isolated_qibullet(&dir, &prefix);
-    let sockets = [
+    let settings = [
         format!("world.sidecar={}/sidecar.sock", dir.display()),
         format!("world.world_socket={}/world.sock", dir.display()),
+        "trials.count=3".to_string(),
+        "trials.seed=7".to_string(),
     ];
     let child = Command::new(GRASPFLOW)
         .arg("run")
         .arg(&pipeline)
-        .args(["--set", &sockets[0], "--set", &sockets[1], "--set", "trials.count=3", "--set", "trials.seed=7", "--json"])
+        .args(settings.iter().flat_map(|setting| ["--set", setting.as_str()]))
+        .arg("--json")
         .arg("--run-dir")
         .arg(dir.join("runs"))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn();
-    let out = common::finish(child.expect("graspflow run"), "the qiBullet grasp graph", Duration::from_secs(400));
+    let out =
+        common::finish(child.expect("graspflow run"), "the qiBullet grasp graph", Duration::from_secs(400));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value =
-        serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("the last line is the JSON report");
+    let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
+        .expect("the last line is the JSON report");
     assert_eq!(report["trials"], 3, "{report}");
     // Bullet's hold is not certain on every cube (FINDINGS.md: about 19 in 20): one lift in three
     // shows the graph grasps; any arm-table contact fails the test.
