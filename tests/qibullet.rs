@@ -7,6 +7,7 @@
 
 mod common;
 
+use std::os::unix::fs::PermissionsExt;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -81,6 +82,8 @@ fn the_grasp_graph_lifts_cubes_in_qibullet_without_touching_the_table() {
     let prefix = format!("gf-test-qibullet-{}", std::process::id());
     let dir = std::env::temp_dir().join(&prefix);
     std::fs::create_dir_all(&dir).expect("scratch dir");
+    // The sidecar's sockets live here: NAOqi's sidecar accepts only a folder closed to others.
+    std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).expect("chmod 700");
     let pipeline = isolated_qibullet(&dir, &prefix);
     let settings = [
         format!("world.sidecar={}/sidecar.sock", dir.display()),

@@ -231,7 +231,8 @@ fn the_closed_hand_waits_its_grip_time_then_lifts_from_rest() {
     assert!((lift_starts - hand_shut) as f64 * PERIOD_SECS >= 0.3 - 1e-9, "lifted before the grip time");
     let first_step = GOAL[0] - pitches[lift_starts];
     assert!(first_step < 0.15 * 0.01, "the lift jerked: {first_step} rad in the first period");
-    assert!((pitches.last().unwrap() - (GOAL[0] - 0.15)).abs() < 1e-9, "{:?}", pitches.last());
+    let lifted_to = pitches.last().expect("set-points were sent");
+    assert!((lifted_to - (GOAL[0] - 0.15)).abs() < 1e-9, "lifted to {lifted_to}");
 }
 
 #[test]
