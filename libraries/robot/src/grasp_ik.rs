@@ -70,11 +70,15 @@ pub fn pose_error(
     target: &Point3<f64>,
     angles: &ArmAngles,
 ) -> (f64, f64) {
+    let (object, up) = placed(pepper, arm, grasp, angles);
+    ((object - target).norm(), up.z.clamp(-1.0, 1.0).acos())
+}
+
+/// Where `angles` put the grasp's object point and its up direction, in the torso frame.
+fn placed(pepper: &Pepper, arm: Arm, grasp: &WristGrasp, angles: &ArmAngles) -> (Point3<f64>, Vector3<f64>) {
     let (object, up) = grasp.for_arm(arm);
     let wrist = pepper.torso_from_wrist(arm, angles);
-    let position_m = (wrist * Point3::from(object) - target).norm();
-    let tilt_rad = (wrist.rotation * up).z.clamp(-1.0, 1.0).acos();
-    (position_m, tilt_rad)
+    (wrist * Point3::from(object), wrist.rotation * up)
 }
 
 fn residual(
@@ -84,10 +88,8 @@ fn residual(
     target: &Point3<f64>,
     angles: &ArmAngles,
 ) -> SVector<f64, 6> {
-    let (object, up) = grasp.for_arm(arm);
-    let wrist = pepper.torso_from_wrist(arm, angles);
-    let position = wrist * Point3::from(object) - target;
-    let tilt = (wrist.rotation * up - Vector3::z()) * TILT_WEIGHT;
+    let (object, up) = placed(pepper, arm, grasp, angles);
+    let (position, tilt) = (object - target, (up - Vector3::z()) * TILT_WEIGHT);
     SVector::from_column_slice(&[position.x, position.y, position.z, tilt.x, tilt.y, tilt.z])
 }
 

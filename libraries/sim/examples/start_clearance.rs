@@ -19,13 +19,9 @@ fn main() -> anyhow::Result<()> {
     let pepper = Pepper::load_default()?;
     let renderer = Renderer::new(pepper.clone(), Default::default());
     let mut words: Vec<String> = std::env::args().skip(1).collect();
-    let config = match words.first().filter(|w| w.parse::<f64>().is_err()) {
-        Some(name) => DemonstratorConfig::named(name)?,
-        None => DemonstratorConfig::default(),
-    };
-    if words.first().is_some_and(|w| w.parse::<f64>().is_err()) {
-        words.remove(0);
-    }
+    let named = words.first().is_some_and(|w| w.parse::<f64>().is_err());
+    let config =
+        if named { DemonstratorConfig::named(&words.remove(0))? } else { DemonstratorConfig::default() };
     let args: Vec<f64> = words.iter().map(|a| a.parse()).collect::<Result<_, _>>()?;
     let search = args.len() == ARM_JOINTS + 1;
     let mut demonstrator = Demonstrator::new(&pepper, &renderer, config, 0);
