@@ -19,6 +19,8 @@ mod spec;
 
 pub use context::Context;
 pub use error::NodeError;
+/// One wait over several inputs: a node with more than one wakes on whichever comes first.
+pub use graspflow_transport::InputWait;
 pub use program::{ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
 pub use spec::{NodeSpec, PortSpec, SpecError};
 

@@ -159,3 +159,9 @@ pub enum ListTopicsError {
     #[error("asking zenoh for the publishers' liveliness tokens: {0}")]
     Query(zenoh::Error),
 }
+
+/// The eventfd a node's [`crate::InputWait`] sleeps on could not be made (the process is out of
+/// file descriptors).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot make the eventfd a node waits on its inputs with: {0}")]
+pub struct InputWaitCreateError(pub nix::Error);

@@ -173,7 +173,11 @@ impl IoxPublisher {
     }
 
     pub fn has_subscribers(&self) -> bool {
-        self.service.dynamic_config().number_of_subscribers() > 0
+        self.subscriber_count() > 0
+    }
+
+    pub fn subscriber_count(&self) -> usize {
+        self.service.dynamic_config().number_of_subscribers()
     }
 }
 
@@ -239,6 +243,20 @@ impl IoxSubscriber {
     /// The oldest waiting sample, left in shared memory.
     pub fn try_borrow(&self) -> Result<Option<IoxSample>, TakeError> {
         self.subscriber.receive().map_err(TakeError::Receive)
+    }
+
+    /// Takes the signals waiting in the listener, without waiting.
+    pub fn spend_signals(&self) -> Result<(), TakeError> {
+        self.listener.try_wait(|_| {}).map(|_| ()).map_err(TakeError::Wait)
+    }
+
+    /// The listener's socket, readable while a signal waits.
+    pub fn listener_fd(&self) -> std::os::fd::RawFd {
+        // SAFETY: only the number is read; the descriptor stays the listener's.
+        #[allow(unsafe_code)]
+        unsafe {
+            self.listener.file_descriptor().native_handle()
+        }
     }
 
     /// Sleeps until a publisher signals a new sample or `timeout` passes. A signal (SIGTERM to

@@ -2,8 +2,9 @@
 //! (blocking zenoh's thread stalls the whole session); a queue full by count or by bytes drops
 //! its oldest samples, which the subscriber then counts as a gap in the sequence numbers.
 
+use crate::signal::Wake;
 use std::collections::VecDeque;
-use std::sync::{Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::Instant;
 
 /// What arrived: a payload with its wire header bytes, or only the size of one too large to keep.
@@ -42,11 +43,13 @@ pub(crate) struct Inbox {
     ready: Condvar,
     depth: usize,
     max_bytes: usize,
+    /// Waits over several subscribers ([`crate::InputWait`]) that this one's arrivals end.
+    wakes: Mutex<Vec<Arc<Wake>>>,
 }
 
 impl Inbox {
     pub fn new(depth: usize, max_bytes: usize) -> Self {
-        Self { queue: Mutex::default(), ready: Condvar::new(), depth, max_bytes }
+        Self { queue: Mutex::default(), ready: Condvar::new(), depth, max_bytes, wakes: Mutex::default() }
     }
 
     pub fn push(&self, delivery: Delivery) {
@@ -60,7 +63,18 @@ impl Inbox {
         queue.bytes += bytes;
         queue.deliveries.push_back(delivery);
         drop(queue);
+        self.arrived();
+    }
+
+    pub fn wake_with(&self, wake: &Arc<Wake>) {
+        self.wakes.lock().unwrap_or_else(PoisonError::into_inner).push(Arc::clone(wake));
+    }
+
+    fn arrived(&self) {
         self.ready.notify_one();
+        for wake in self.wakes.lock().unwrap_or_else(PoisonError::into_inner).iter() {
+            wake.notify();
+        }
     }
 
     /// Queues `delivery` only if nothing is queued (a latched sample yields to a live one).
@@ -72,7 +86,7 @@ impl Inbox {
         queue.bytes += delivery.bytes();
         queue.deliveries.push_back(delivery);
         drop(queue);
-        self.ready.notify_one();
+        self.arrived();
         true
     }
 

@@ -24,10 +24,12 @@ mod inbox;
 mod latch;
 mod publisher;
 mod sequences;
+mod signal;
 mod stats;
 mod subscriber;
 pub mod trace;
 mod trace_sender;
+mod wake;
 // The iceoryx2 derive for the shared-memory user header expands to an `unsafe impl`.
 #[allow(unsafe_code)]
 mod wire;
@@ -41,9 +43,9 @@ pub use config::{
 pub use denials::{AccessDenials, DenialsReadError, MetricsQueryError};
 pub use discovery::TopicListing;
 pub use error::{
-    BackendStartError, Iceoryx2StartError, ListTopicsError, PublishError, PublisherCreateError,
-    PublisherPortError, ReceiveError, SendError, ServiceOpenError, SubscriberCreateError,
-    SubscriberPortError, TakeError, ZenohStartError,
+    BackendStartError, Iceoryx2StartError, InputWaitCreateError, ListTopicsError, PublishError,
+    PublisherCreateError, PublisherPortError, ReceiveError, SendError, ServiceOpenError,
+    SubscriberCreateError, SubscriberPortError, TakeError, ZenohStartError,
 };
 pub use iceoryx_link::cleanup_dead_nodes;
 pub use latch::{latch_key, Latch, LATCH_WAIT};
@@ -51,5 +53,6 @@ pub use publisher::{Publisher, RawPublisher};
 pub use sequences::MAX_TRACKED_PUBLISHERS;
 pub use stats::SubscriberStats;
 pub use subscriber::{RawSample, RawSubscriber, Subscriber};
+pub use wake::InputWait;
 pub use wire::{WireHeader, WIRE_HEADER_LEN};
 pub use zenoh_link::ZenohRouter;

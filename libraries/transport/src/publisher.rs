@@ -118,6 +118,15 @@ impl RawPublisher {
         }
     }
 
+    /// How many subscribers are connected now, where the transport can tell: iceoryx2 counts
+    /// them in shared memory; zenoh only says whether any matches ([`Self::has_subscribers`]).
+    pub fn subscriber_count(&self) -> Option<usize> {
+        match &self.link {
+            PubLink::Zenoh { .. } => None,
+            PubLink::Iceoryx2 { publisher, .. } => Some(publisher.subscriber_count()),
+        }
+    }
+
     /// How many samples this publisher has sent.
     pub fn sent(&self) -> u64 {
         self.next_seq.load(Ordering::Relaxed)
@@ -144,6 +153,17 @@ impl<T: Message> Publisher<T> {
         let handed_nanos = monotonic_nanos();
         self.send(message)?;
         tracer.note(&self.raw.topic.name, message, TRACE_PUBLISHED, handed_nanos);
+        Ok(())
+    }
+
+    /// Publishes `message`, noted in the hop trace as coming from the frame stamped
+    /// `frame_stamp_nanos`: for a message whose own stamp is not the frame's, such as the first
+    /// set-point the executor sends for a trajectory (the trace's "frame to first motion").
+    pub fn publish_for_frame(&self, message: &T, frame_stamp_nanos: i64) -> Result<(), PublishError> {
+        let Some(tracer) = &self.tracer else { return self.send(message) };
+        let handed_nanos = monotonic_nanos();
+        self.send(message)?;
+        tracer.note_stamp(&self.raw.topic.name, frame_stamp_nanos, TRACE_PUBLISHED, handed_nanos);
         Ok(())
     }
 

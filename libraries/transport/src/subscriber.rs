@@ -58,6 +58,18 @@ impl RawSubscriber {
         self.topic.backend
     }
 
+    /// Has `wake` told of every zenoh sample from now on; for iceoryx2, whose listener signals
+    /// by itself, the listener's descriptor to poll instead.
+    pub(crate) fn wake_with(&self, wake: &Arc<crate::signal::Wake>) -> Option<std::os::fd::RawFd> {
+        match &self.link {
+            SubLink::Zenoh { inbox, .. } => {
+                inbox.wake_with(wake);
+                None
+            }
+            SubLink::Iceoryx2(subscriber) => Some(subscriber.listener_fd()),
+        }
+    }
+
     pub fn stats(&self) -> SubscriberStats {
         self.counters.snapshot()
     }
@@ -151,6 +163,9 @@ impl RawSubscriber {
 }
 
 fn next_iceoryx(subscriber: &IoxSubscriber, deadline: Instant) -> Result<Option<Arrival>, TakeError> {
+    // Signals of samples about to be taken are spent first, so that only a later sample wakes
+    // a wait (this one's, or an [`crate::InputWait`]'s).
+    subscriber.spend_signals()?;
     loop {
         if let Some(sample) = subscriber.try_borrow()? {
             return Ok(Some(Arrival::Shared(sample)));
@@ -270,6 +285,10 @@ impl<T: Message> Subscriber<T> {
 
     pub fn stats(&self) -> SubscriberStats {
         self.raw.stats()
+    }
+
+    pub fn raw(&self) -> &RawSubscriber {
+        &self.raw
     }
 
     pub fn topic(&self) -> &str {

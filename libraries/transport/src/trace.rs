@@ -34,7 +34,13 @@ impl Tracer {
     /// Notes one event of `message` on `topic` at `monotonic` (nanoseconds), if the message
     /// carries a frame's stamp.
     pub(crate) fn note<T: Message>(&self, topic: &str, message: &T, kind: u8, monotonic: i64) {
-        let Some(stamp_nanos) = message.trace_stamp() else { return };
+        if let Some(stamp_nanos) = message.trace_stamp() {
+            self.note_stamp(topic, stamp_nanos, kind, monotonic);
+        }
+    }
+
+    /// Notes one event on `topic` of a message that came from the frame stamped `stamp_nanos`.
+    pub(crate) fn note_stamp(&self, topic: &str, stamp_nanos: i64, kind: u8, monotonic: i64) {
         let mut pending = self.pending.lock().unwrap_or_else(PoisonError::into_inner);
         pending.topics.push(topic.to_owned());
         pending.stamp_nanos.push(stamp_nanos);

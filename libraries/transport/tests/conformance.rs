@@ -305,6 +305,31 @@ fn frames_cross_intact(variant: Variant) {
     assert_eq!(received, frame);
 }
 
+/// A wait over two subscribers, one of them silent, ends when the other gets a sample from
+/// another thread, well before its deadline; the sample is then there to take.
+fn an_input_wait_ends_when_any_input_has_a_sample(variant: Variant) {
+    let p = pair(variant);
+    let publisher = p.a.publisher::<Header>(&p.topic).expect("publisher");
+    let mut subscriber = p.b.subscriber::<Header>(&p.topic, QueuePolicy::Queue(16)).expect("subscriber");
+    let silent_topic = TopicConfig::new("/conformance/silent", p.topic.backend);
+    let silent = p.b.subscriber::<Header>(&silent_topic, QueuePolicy::Queue(16)).expect("silent subscriber");
+    connect(&publisher, &mut [&mut subscriber]);
+    let mut wait = InputWait::new().expect("an input wait");
+    wait.watch(silent.raw());
+    wait.watch(subscriber.raw());
+    let sender = std::thread::spawn(move || {
+        std::thread::sleep(QUIET);
+        publisher.publish(&header(7)).expect("publish");
+        publisher
+    });
+    let deadline = Instant::now() + DEADLINE;
+    wait.wait(deadline);
+    assert!(Instant::now() < deadline, "the wait ran to its deadline: the sample did not end it");
+    let publisher = sender.join().expect("the publishing thread");
+    assert_eq!(subscriber.try_recv().expect("receive").map(|m| m.stamp.sec), Some(7));
+    drop(publisher);
+}
+
 macro_rules! conformance {
     ($($variant:ident),*) => {$(
         #[allow(non_snake_case)]
@@ -319,6 +344,7 @@ macro_rules! conformance {
             #[test] fn overflow_drops_the_oldest() { super::overflow_drops_the_oldest_and_counts_it(Variant::$variant) }
             #[test] fn keep_latest_hands_out_the_newest() { super::keep_latest_hands_out_the_newest(Variant::$variant) }
             #[test] fn frames_cross_intact() { super::frames_cross_intact(Variant::$variant) }
+            #[test] fn an_input_wait_ends_when_any_input_has_a_sample() { super::an_input_wait_ends_when_any_input_has_a_sample(Variant::$variant) }
         }
     )*};
 }
