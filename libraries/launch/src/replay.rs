@@ -144,7 +144,7 @@ fn split(
             config.max_payload_bytes = *max;
         }
         let beside = shadow_pairs.iter().find(|(_, shadow)| shadow == name).map(|(kept, _)| kept.clone());
-        let entry = ReplayTopic { topic: config, info, beside };
+        let entry = ReplayTopic { topic: config, info, beside, subscribers: topic.subscribers.len() };
         if fed && wanted && !topic.subscribers.is_empty() && replay.recorded.contains(name) {
             topic.publisher = None;
             inputs.push(entry);

@@ -39,11 +39,15 @@ pub struct ReplayTopic {
     /// For an output: the recorded topic it stands beside (a shadow copy's output), expected
     /// wherever the recording shows a message on that topic.
     pub beside: Option<String>,
+    /// For an input: how many of the graph's nodes read it. Where the transport counts
+    /// subscribers (iceoryx2), the replay waits for all of them before the first message: one
+    /// node's subscriber alone would let the first frame go out before another's is connected.
+    pub subscribers: usize,
 }
 
 impl ReplayTopic {
     pub fn new(topic: TopicConfig, info: &'static TypeInfo) -> Self {
-        Self { topic, info, beside: None }
+        Self { topic, info, beside: None, subscribers: 1 }
     }
 }
 
@@ -266,6 +270,8 @@ pub fn expected_outputs(
 struct Run<'b> {
     bus: &'b Bus,
     publishers: Vec<RawPublisher>,
+    /// Per input: the subscribers the graph has for it ([`ReplayTopic::subscribers`]).
+    readers: Vec<usize>,
     /// In lockstep, a subscriber of each zenoh input in a session of its own: when an input
     /// comes back through the router, the router has sent it on to the graph's nodes too.
     echoes: Vec<Option<RawSubscriber>>,
@@ -288,6 +294,7 @@ impl<'b> Run<'b> {
         Ok(Self {
             bus,
             echoes: inputs.iter().map(|_| None).collect(),
+            readers: inputs.iter().map(|i| i.subscribers).collect(),
             sent_on: vec![0; inputs.len()],
             echoed: vec![0; inputs.len()],
             publishers,
@@ -324,12 +331,7 @@ impl<'b> Run<'b> {
     fn wait_ready(&mut self, stop: &AtomicBool) -> Result<(), ReplayError> {
         let deadline = Instant::now() + READY_LIMIT;
         loop {
-            let mut waiting: Vec<String> = self
-                .publishers
-                .iter()
-                .filter(|p| !p.has_subscribers())
-                .map(|p| p.topic().to_string())
-                .collect();
+            let mut waiting = self.inputs_without_readers();
             waiting.extend(self.outputs_without_publisher());
             if waiting.is_empty() {
                 // Subscriptions declared with the ports may still be on their way to the router.
@@ -344,6 +346,14 @@ impl<'b> Run<'b> {
             }
             std::thread::sleep(Duration::from_millis(100));
         }
+    }
+
+    fn inputs_without_readers(&self) -> Vec<String> {
+        let unread = |(p, readers): &(&RawPublisher, &usize)| match p.subscriber_count() {
+            Some(count) => count < **readers,
+            None => !p.has_subscribers(),
+        };
+        self.publishers.iter().zip(&self.readers).filter(unread).map(|(p, _)| p.topic().to_string()).collect()
     }
 
     fn outputs_without_publisher(&self) -> Vec<String> {
