@@ -5,7 +5,7 @@ use crate::builtin::load;
 use crate::record_cmds::record_tap;
 use anyhow::{bail, Result};
 use graspflow_launch::taps::View;
-use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC};
+use graspflow_launch::trace::{StageTable, DEFAULT_END_TOPIC, MOTION_END_TOPIC};
 use graspflow_launch::{Graph, GraphBuilder, LaunchPlan, Links, RunSettings, StopReason};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -157,7 +157,16 @@ impl RunArgs {
         if stages.frames > 0 {
             print!("hop trace: {}", stages.render());
         }
-        print_reports(&summary, &stages, self.json);
+        let motion = StageTable::from_batches(&summary.trace, MOTION_END_TOPIC);
+        if let Some(total) = motion.total() {
+            println!(
+                "frame to first motion command ({MOTION_END_TOPIC}): p50 {:.3} ms, p99 {:.3} ms over {} trajectories",
+                total.quantile_ms(0.5),
+                total.quantile_ms(0.99),
+                total.samples_ms.len()
+            );
+        }
+        print_reports(&summary, &stages, &motion, self.json);
         if let StopReason::NodeFailed { id, status } = summary.reason {
             bail!(
                 "node {id} failed ({status}) and may not be restarted again; see {}",
@@ -225,10 +234,16 @@ fn print_summary(graph: &Graph, summary: &graspflow_launch::RunSummary) {
 
 /// Each node's report as `key: value` lines; with `json`, then one JSON line: the report itself
 /// when one node wrote one, else an object of reports by node id, with the hop trace's stages
-/// as `latency_stages_ms` when frames were traced, the other hosts as `hosts`, what the access
+/// as `latency_stages_ms` when frames were traced (and the chains on to the first motion command
+/// as `motion_stages_ms`, with `motion_latency_p50_ms` and `_p99_ms`), the other hosts as `hosts`, what the access
 /// control refused as `access_denials`, and the nodes that were restarted, with how often, as
 /// `restarts`.
-fn print_reports(summary: &graspflow_launch::RunSummary, stages: &StageTable, json: bool) {
+fn print_reports(
+    summary: &graspflow_launch::RunSummary,
+    stages: &StageTable,
+    motion: &StageTable,
+    json: bool,
+) {
     for (id, report) in &summary.reports {
         println!("report of node {id}:");
         match report.as_object() {
@@ -241,7 +256,7 @@ fn print_reports(summary: &graspflow_launch::RunSummary, stages: &StageTable, js
             [(_, report)] => report.clone(),
             reports => serde_json::Value::Object(reports.iter().cloned().collect()),
         };
-        println!("{}", with_run_facts(with_stages(line, stages), summary));
+        println!("{}", with_run_facts(with_motion(with_stages(line, stages), motion), summary));
     }
 }
 
@@ -269,6 +284,15 @@ fn with_run_facts(mut line: serde_json::Value, summary: &graspflow_launch::RunSu
 fn with_stages(mut line: serde_json::Value, stages: &StageTable) -> serde_json::Value {
     if let (Some(fields), true) = (line.as_object_mut(), stages.frames > 0) {
         fields.insert("latency_stages_ms".into(), stages.to_json());
+    }
+    line
+}
+
+fn with_motion(mut line: serde_json::Value, motion: &StageTable) -> serde_json::Value {
+    if let (Some(fields), Some(total)) = (line.as_object_mut(), motion.total()) {
+        fields.insert("motion_stages_ms".into(), motion.to_json());
+        fields.insert("motion_latency_p50_ms".into(), total.quantile_ms(0.5).into());
+        fields.insert("motion_latency_p99_ms".into(), total.quantile_ms(0.99).into());
     }
     line
 }

@@ -22,6 +22,11 @@ const MAX_CHAIN: usize = 64;
 /// The topic the grasp chain ends on, unless told otherwise.
 pub const DEFAULT_END_TOPIC: &str = "/trajectory";
 
+/// Where the arm's motion begins: the executor notes the first set-point of each trajectory it
+/// starts as coming from that trajectory's frame, so a chain ending here is "frame to first
+/// motion command".
+pub const MOTION_END_TOPIC: &str = "/joint_commands";
+
 /// One event, flattened out of its batch.
 #[derive(Clone, Debug)]
 struct Event<'a> {
@@ -117,6 +122,14 @@ impl StageTable {
             };
             self.stages[at].samples_ms.push(*ms);
         }
+    }
+
+    /// Every chain's end-to-end time, whatever node it started at (the total stages together).
+    pub fn total(&self) -> Option<Stage> {
+        let totals = self.stages.iter().filter(|stage| stage.kind == StageKind::Total);
+        let samples_ms: Vec<f64> = totals.flat_map(|stage| stage.samples_ms.iter().copied()).collect();
+        let name = format!("total: to {}", self.end_topic);
+        (!samples_ms.is_empty()).then_some(Stage { name, kind: StageKind::Total, topic: None, samples_ms })
     }
 
     /// `{stage: {p50, p99, order, kind, samples}}`, for `run --json`'s `latency_stages_ms`.

@@ -36,7 +36,11 @@ fn chain(stamp: i64, t: i64, clock_of_generator: &str) -> Vec<TraceEvents> {
             clock_of_generator,
             &[("/marker", stamp, r, t + 400), ("/trajectory", stamp, p, t + 450)],
         ),
-        batch("executor", "boot-a", &[("/trajectory", stamp, r, t + 1450)]),
+        batch(
+            "executor",
+            "boot-a",
+            &[("/trajectory", stamp, r, t + 1450), ("/joint_commands", stamp, p, t + 1500)],
+        ),
     ]
 }
 
@@ -77,6 +81,23 @@ fn a_chain_is_walked_back_from_its_end_by_the_frames_stamp() {
     assert_eq!(json["in generator"]["samples"], 2);
     assert!((json["generator to executor"]["p99"].as_f64().expect("p99") - 1.0).abs() < 1e-9);
     assert!(table.render().contains("frames traced to /trajectory: 2"));
+}
+
+#[test]
+fn a_chain_on_to_the_first_motion_command_adds_the_executor_and_its_total() {
+    let mut batches = chain(7, 10_000, "boot-a");
+    batches.extend(chain(8, 20_000, "boot-a"));
+    let table = StageTable::from_batches(&batches, graspflow_launch::trace::MOTION_END_TOPIC);
+    assert_eq!(table.frames, 2);
+    let names: Vec<&str> = table.stages.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names[4..], ["generator to executor", "in executor", "total: camera to /joint_commands"]);
+    assert_eq!(ms(&table, "in executor"), [0.05, 0.05]);
+    let total = table.total().expect("a total");
+    assert_eq!(
+        total.samples_ms.iter().map(|v| (v * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
+        [1.5, 1.5]
+    );
+    assert!(StageTable::from_batches(&batches, "/nowhere").total().is_none());
 }
 
 #[test]

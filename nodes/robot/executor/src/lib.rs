@@ -6,7 +6,9 @@
 //!   (`sensor_msgs/msg/JointState`), `estop` (`std_msgs/msg/Bool`, optional: `true` engages and
 //!   latches until `false`) and `grasp_request` (`graspflow_msgs/msg/GraspRequest`, optional: arms
 //!   the executor for one trajectory).
-//! - Publishes `joint_commands` (`sensor_msgs/msg/JointState` set-points, one per control period)
+//! - Publishes `joint_commands` (`sensor_msgs/msg/JointState` set-points, one per control period,
+//!   the first of a trajectory as soon as it is validated: the node waits on all its inputs at
+//!   once, and that first set-point is noted in the hop trace as the trajectory's frame's)
 //!   and `status` (`graspflow_msgs/msg/ExecutionStatus`: rejected with its reason, executing,
 //!   succeeded, or aborted with its reason).
 //!

@@ -11,7 +11,7 @@ use graspflow_schemas::Message;
 use graspflow_sdk::{
     receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
 };
-use graspflow_transport::{Publisher, Subscriber};
+use graspflow_transport::{InputWait, Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -91,6 +91,11 @@ struct Wiring {
     status: Publisher<ExecutionStatus>,
     /// With `backend: naoqi`, the robot runs whole trajectories; set-points are still published.
     naoqi: Option<NaoqiSidecar>,
+    /// One wait over all the inputs.
+    arrivals: InputWait,
+    /// The frame stamp of a trajectory that has just started, until its first set-point is
+    /// published (noted in the hop trace as that frame's: the run's motion latency).
+    first_setpoint_of: Option<i64>,
 }
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
@@ -109,32 +114,27 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let clock = Instant::now();
     let mut next_tick = clock;
     while !ctx.should_stop() {
-        // Waiting on the e-stop itself means an e-stop acts the moment it arrives.
-        let wait = next_tick.saturating_duration_since(Instant::now());
-        let outputs = step(&mut executor, &mut wiring, clock, wait);
+        let outputs = step(&mut executor, &mut wiring, clock);
         publish(&mut executor, &mut wiring, outputs)?;
         if Instant::now() >= next_tick {
             next_tick += period;
             let outputs = executor.tick(clock.elapsed().as_secs_f64());
             publish(&mut executor, &mut wiring, outputs)?;
+        } else {
+            // Whatever arrives (or arrived while the inputs were taken) ends the wait at once:
+            // a trajectory or an e-stop is handled when it comes, not at the next tick.
+            wiring.arrivals.wait(next_tick);
         }
     }
     Ok(())
 }
 
-/// Takes in whatever arrived within `wait`, most urgent first.
-fn step(executor: &mut Executor, wiring: &mut Wiring, clock: Instant, wait: Duration) -> Vec<Output> {
+/// Takes in whatever has arrived, most urgent first.
+fn step(executor: &mut Executor, wiring: &mut Wiring, clock: Instant) -> Vec<Output> {
     let now = || clock.elapsed().as_secs_f64();
     let mut outputs = Vec::new();
-    match wiring.estop.as_mut() {
-        Some(estop) => {
-            let mut timeout = wait;
-            while let Some(signal) = receive(estop, timeout) {
-                timeout = Duration::ZERO;
-                outputs.extend(executor.on_estop(signal.data));
-            }
-        }
-        None => std::thread::sleep(wait),
+    while let Some(signal) = wiring.estop.as_mut().and_then(|estop| receive(estop, Duration::ZERO)) {
+        outputs.extend(executor.on_estop(signal.data));
     }
     while let Some(state) = receive(&mut wiring.joint_states, Duration::ZERO) {
         outputs.extend(executor.on_joint_state(now(), state));
@@ -143,7 +143,11 @@ fn step(executor: &mut Executor, wiring: &mut Wiring, clock: Instant, wait: Dura
         executor.on_request(request.header.stamp);
     }
     while let Some(trajectory) = receive(&mut wiring.trajectory, Duration::ZERO) {
-        outputs.extend(executor.on_trajectory(now(), &trajectory));
+        let started = executor.on_trajectory(now(), &trajectory);
+        if started.iter().any(|o| matches!(o, Output::Start(_))) {
+            wiring.first_setpoint_of = Some(trajectory.header.stamp.as_nanos() as i64);
+        }
+        outputs.extend(started);
     }
     outputs
 }
@@ -152,7 +156,12 @@ fn publish(executor: &mut Executor, wiring: &mut Wiring, outputs: Vec<Output>) -
     let mut pending = std::collections::VecDeque::from(outputs);
     while let Some(output) = pending.pop_front() {
         match output {
-            Output::Command(command) => wiring.joint_commands.publish(&command)?,
+            Output::Command(command) => match wiring.first_setpoint_of.take() {
+                Some(frame_stamp_nanos) => {
+                    wiring.joint_commands.publish_for_frame(&command, frame_stamp_nanos)?
+                }
+                None => wiring.joint_commands.publish(&command)?,
+            },
             Output::Status(status) => {
                 tracing::info!(state = %status.state, reason = %status.reason, "execution");
                 wiring.status.publish(&status)?;
@@ -177,14 +186,26 @@ fn publish(executor: &mut Executor, wiring: &mut Wiring, outputs: Vec<Output>) -
 }
 
 fn open(ctx: &Context) -> Result<Wiring, NodeError> {
+    let trajectory: Subscriber<JointTrajectory> = ctx.input("trajectory")?;
+    let joint_states: Subscriber<JointState> = ctx.input("joint_states")?;
+    let estop: Option<Subscriber<Bool>> = ctx.optional_input("estop")?;
+    let grasp_request: Option<Subscriber<GraspRequest>> = ctx.optional_input("grasp_request")?;
+    let mut arrivals = InputWait::new()
+        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
+    arrivals.watch(trajectory.raw());
+    arrivals.watch(joint_states.raw());
+    estop.iter().for_each(|s| arrivals.watch(s.raw()));
+    grasp_request.iter().for_each(|s| arrivals.watch(s.raw()));
     Ok(Wiring {
-        trajectory: ctx.input("trajectory")?,
-        joint_states: ctx.input("joint_states")?,
-        estop: ctx.optional_input("estop")?,
-        grasp_request: ctx.optional_input("grasp_request")?,
+        trajectory,
+        joint_states,
+        estop,
+        grasp_request,
         joint_commands: ctx.output("joint_commands")?,
         status: ctx.output("status")?,
         naoqi: backend_from_params(ctx)?,
+        arrivals,
+        first_setpoint_of: None,
     })
 }
 
