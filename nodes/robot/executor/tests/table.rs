@@ -6,7 +6,8 @@ mod common;
 
 use common::{limits, measured, names};
 use graspflow_executor::{
-    validate, Executor, ExecutorConfig, Output, Rejection, TableGuard, TableScene, ValidationConfig,
+    validate, Corrections, Executor, ExecutorConfig, Output, Plan, Rejection, TableGuard, TableScene,
+    ValidationConfig,
 };
 use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::{Duration, Time};
@@ -61,6 +62,22 @@ fn a_reach_through_the_table_is_refused_naming_the_link_and_the_time() {
     assert!(too_close.link.starts_with('L'), "{too_close:?}");
     assert!(too_close.at_secs > 0.0 && too_close.at_secs <= 2.5, "{too_close:?}");
     assert!(too_close.clearance_m < 0.003, "{too_close:?}");
+}
+
+/// The check samples sparsely where the arm is far above the table; a dip into it lasting tens
+/// of milliseconds in the middle of a plan that starts and ends high is still found.
+#[test]
+fn a_brief_dip_into_the_table_between_high_ends_is_found() {
+    let plan = Plan {
+        arm: graspflow_robot::Arm::Left,
+        joint_names: names(),
+        times_secs: vec![0.0, 1.2, 1.25, 1.3, 2.5],
+        positions: [ABOVE, ABOVE, THROUGH, ABOVE, ABOVE].iter().map(|row| row.to_vec()).collect(),
+        frame_stamp: Time::now(),
+        corrections: Corrections::default(),
+    };
+    let too_close = guard().check(&plan, None).expect_err("the dip is in the table");
+    assert!(too_close.at_secs > 1.2 && too_close.at_secs < 1.3, "{too_close:?}");
 }
 
 #[test]
