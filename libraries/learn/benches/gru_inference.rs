@@ -36,8 +36,35 @@ fn time(rounds: usize, mut call: impl FnMut()) -> (f64, f64) {
     (at(0.5), at(0.99))
 }
 
+/// MiB written before each cold call, unless `--evict-mib` says otherwise: more than the L2 and
+/// L3 this machine gives a core.
+const EVICT_MIB: usize = 64;
+/// Sleep before each cold call: the core goes to other work (or idles) in between.
+const COLD_SLEEP: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// p50 and p99 of `rounds` calls each made as the generator node makes its one call per grasp:
+/// after the caches were filled with other data and the thread slept.
+fn time_cold(rounds: usize, evict_mib: usize, mut call: impl FnMut()) -> (f64, f64) {
+    let mut other = vec![0u8; evict_mib << 20];
+    let mut micros: Vec<f64> = (0..rounds)
+        .map(|round| {
+            other.iter_mut().step_by(64).for_each(|byte| *byte = byte.wrapping_add(round as u8));
+            black_box(&other);
+            std::thread::sleep(COLD_SLEEP);
+            let start = Instant::now();
+            call();
+            start.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    micros.sort_by(f64::total_cmp);
+    let at = |q: f64| micros[((micros.len() as f64 * q) as usize).min(micros.len() - 1)];
+    (at(0.5), at(0.99))
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rounds: usize = arg("--rounds", 5000);
+    let cold_rounds: usize = arg("--cold-rounds", 300);
+    let evict_mib: usize = arg("--evict-mib", EVICT_MIB);
     let weights = weights_path(&default_model_dir()?, Arm::Left);
     let tensors = candle_core::safetensors::load(&weights, &Device::Cpu)?;
     let fused = FusedGru::from_tensors(&tensors)?;
@@ -50,6 +77,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (
             "FusedGru::forward (graspflow)",
             time(rounds, || {
+                black_box(fused.forward(black_box(&input)));
+            }),
+        ),
+        (
+            "FusedGru::forward, cold",
+            time_cold(cold_rounds, evict_mib, || {
                 black_box(fused.forward(black_box(&input)));
             }),
         ),
@@ -72,6 +105,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, (p50, p99)) in rows {
         println!("| {name:<31} | {p50:>7.1} | {p99:>7.1} |");
     }
-    println!("({rounds} timed calls each after {WARM_UP} warm-up calls, one thread of this process)");
+    println!("({rounds} timed calls each after {WARM_UP} warm-up calls, one thread of this process; cold:");
+    println!(" {cold_rounds} calls, each after writing {evict_mib} MiB and sleeping {COLD_SLEEP:?})");
     Ok(())
 }
