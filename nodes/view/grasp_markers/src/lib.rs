@@ -17,11 +17,12 @@ use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::visualization_msgs::Marker;
 use graspflow_schemas::Message;
 use graspflow_sdk::{
-    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+    receive, Context, InputWait, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
+    POLL_INTERVAL,
 };
 use graspflow_visualization::{annotate, HandPath};
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "grasp_markers",
@@ -48,8 +49,12 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let annotations = ctx.output::<ImageAnnotations>("annotations")?;
     let hand_path = ctx.output::<Marker>("hand_path")?;
     let path = hand_path_of(ctx)?;
+    let mut arrivals = InputWait::new()
+        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
+    arrivals.watch(detections.raw());
+    arrivals.watch(trajectories.raw());
     while !ctx.should_stop() {
-        if let Some(detection) = receive(&mut detections, Duration::from_millis(10)) {
+        while let Some(detection) = receive(&mut detections, Duration::ZERO) {
             annotations.publish(&annotate(&detection))?;
         }
         while let Some(trajectory) = receive(&mut trajectories, Duration::ZERO) {
@@ -58,6 +63,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
                 Err(err) => tracing::warn!("no hand path: {err}"),
             }
         }
+        // Either input ends the wait: a trajectory is drawn when it comes, not after a frame.
+        arrivals.wait(Instant::now() + POLL_INTERVAL);
     }
     Ok(())
 }
