@@ -24,13 +24,17 @@ const WARM_UP: usize = 200;
 /// p50 and p99 of `rounds` timed calls of `call`, in microseconds.
 fn time(rounds: usize, mut call: impl FnMut()) -> (f64, f64) {
     (0..WARM_UP).for_each(|_| call());
-    let mut micros: Vec<f64> = (0..rounds)
-        .map(|_| {
-            let start = Instant::now();
-            call();
-            start.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
+    percentiles((0..rounds).map(|_| micros_of(&mut call)).collect())
+}
+
+fn micros_of(call: &mut impl FnMut()) -> f64 {
+    let start = Instant::now();
+    call();
+    start.elapsed().as_secs_f64() * 1e6
+}
+
+/// p50 and p99, nearest rank.
+fn percentiles(mut micros: Vec<f64>) -> (f64, f64) {
     micros.sort_by(f64::total_cmp);
     let at = |q: f64| micros[((micros.len() as f64 * q) as usize).min(micros.len() - 1)];
     (at(0.5), at(0.99))
@@ -46,19 +50,13 @@ const COLD_SLEEP: std::time::Duration = std::time::Duration::from_millis(20);
 /// after the caches were filled with other data and the thread slept.
 fn time_cold(rounds: usize, evict_mib: usize, mut call: impl FnMut()) -> (f64, f64) {
     let mut other = vec![0u8; evict_mib << 20];
-    let mut micros: Vec<f64> = (0..rounds)
-        .map(|round| {
-            other.iter_mut().step_by(64).for_each(|byte| *byte = byte.wrapping_add(round as u8));
-            black_box(&other);
-            std::thread::sleep(COLD_SLEEP);
-            let start = Instant::now();
-            call();
-            start.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
-    micros.sort_by(f64::total_cmp);
-    let at = |q: f64| micros[((micros.len() as f64 * q) as usize).min(micros.len() - 1)];
-    (at(0.5), at(0.99))
+    let cold = |round: usize| {
+        other.iter_mut().step_by(64).for_each(|byte| *byte = byte.wrapping_add(round as u8));
+        black_box(&other);
+        std::thread::sleep(COLD_SLEEP);
+        micros_of(&mut call)
+    };
+    percentiles((0..rounds).map(cold).collect())
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
