@@ -11,7 +11,7 @@ use graspflow_schemas::Message;
 use graspflow_sdk::{
     receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
 };
-use graspflow_transport::{Publisher, Subscriber};
+use graspflow_transport::{InputWait, Publisher, Subscriber};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -75,6 +75,8 @@ struct Wiring {
     status: Publisher<GazeStatus>,
     naoqi: Option<NaoqiSidecar>,
     speed_fraction: f64,
+    /// One wait over all the inputs.
+    arrivals: InputWait,
 }
 
 pub fn run(ctx: &Context) -> Result<(), NodeError> {
@@ -86,9 +88,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let (mut next_tick, mut next_beat) = (Instant::now(), Instant::now());
     let mut flowing = false;
     while !ctx.should_stop() {
-        let wait = next_tick.saturating_duration_since(Instant::now());
         let mut outputs = Vec::new();
-        if let Some(detection) = receive(&mut wiring.detection, wait) {
+        while let Some(detection) = receive(&mut wiring.detection, Duration::ZERO) {
             take_states(&mut gaze, &mut wiring, &mut flowing);
             outputs.extend(gaze.on_detection(&detection));
         }
@@ -106,6 +107,8 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
             wiring.status.publish(&idle())?;
         }
         publish(&mut gaze, &mut wiring, outputs)?;
+        // A detection, a joint state or a request ends the wait: each is taken when it comes.
+        wiring.arrivals.wait(next_tick);
     }
     Ok(())
 }
@@ -182,10 +185,17 @@ fn now_secs() -> f64 {
 }
 
 fn open(ctx: &Context) -> Result<Wiring, NodeError> {
+    let request: Subscriber<GraspRequest> = ctx.input("request")?;
+    let detection: Subscriber<MarkerDetection> = ctx.input("detection")?;
+    let joint_states: Subscriber<JointState> = ctx.input("joint_states")?;
+    let mut arrivals = InputWait::new()
+        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
+    [request.raw(), detection.raw(), joint_states.raw()].into_iter().for_each(|s| arrivals.watch(s));
     Ok(Wiring {
-        request: ctx.input("request")?,
-        detection: ctx.input("detection")?,
-        joint_states: ctx.input("joint_states")?,
+        request,
+        detection,
+        joint_states,
+        arrivals,
         head_commands: ctx.output("head_commands")?,
         ready: ctx.output("ready")?,
         status: ctx.output("status")?,
