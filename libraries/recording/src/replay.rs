@@ -127,7 +127,7 @@ pub fn replay(
     if matches!(pace, Pace::Lockstep { .. }) {
         run.echo_from(&echo_bus, inputs)?;
     }
-    run.wait_ready(stop)?;
+    run.wait_ready(inputs, stop)?;
     let started = Instant::now();
     let first_nanos = recording.messages.iter().map(|m| m.log_time_nanos).min().unwrap_or(0);
     for (n, step) in steps.iter().enumerate() {
@@ -270,8 +270,6 @@ pub fn expected_outputs(
 struct Run<'b> {
     bus: &'b Bus,
     publishers: Vec<RawPublisher>,
-    /// Per input: the subscribers the graph has for it ([`ReplayTopic::subscribers`]).
-    readers: Vec<usize>,
     /// In lockstep, a subscriber of each zenoh input in a session of its own: when an input
     /// comes back through the router, the router has sent it on to the graph's nodes too.
     echoes: Vec<Option<RawSubscriber>>,
@@ -294,7 +292,6 @@ impl<'b> Run<'b> {
         Ok(Self {
             bus,
             echoes: inputs.iter().map(|_| None).collect(),
-            readers: inputs.iter().map(|i| i.subscribers).collect(),
             sent_on: vec![0; inputs.len()],
             echoed: vec![0; inputs.len()],
             publishers,
@@ -328,10 +325,10 @@ impl<'b> Run<'b> {
     }
 
     /// Until every input has a subscriber and every output a publisher.
-    fn wait_ready(&mut self, stop: &AtomicBool) -> Result<(), ReplayError> {
+    fn wait_ready(&mut self, inputs: &[ReplayTopic], stop: &AtomicBool) -> Result<(), ReplayError> {
         let deadline = Instant::now() + READY_LIMIT;
         loop {
-            let mut waiting = self.inputs_without_readers();
+            let mut waiting = self.inputs_without_readers(inputs);
             waiting.extend(self.outputs_without_publisher());
             if waiting.is_empty() {
                 // Subscriptions declared with the ports may still be on their way to the router.
@@ -348,12 +345,14 @@ impl<'b> Run<'b> {
         }
     }
 
-    fn inputs_without_readers(&self) -> Vec<String> {
-        let unread = |(p, readers): &(&RawPublisher, &usize)| match p.subscriber_count() {
-            Some(count) => count < **readers,
+    /// The inputs that not every graph node reading them is connected to yet (where the
+    /// transport counts subscribers; elsewhere, those with none).
+    fn inputs_without_readers(&self, inputs: &[ReplayTopic]) -> Vec<String> {
+        let unread = |(p, input): &(&RawPublisher, &ReplayTopic)| match p.subscriber_count() {
+            Some(count) => count < input.subscribers,
             None => !p.has_subscribers(),
         };
-        self.publishers.iter().zip(&self.readers).filter(unread).map(|(p, _)| p.topic().to_string()).collect()
+        self.publishers.iter().zip(inputs).filter(unread).map(|(p, _)| p.topic().to_string()).collect()
     }
 
     fn outputs_without_publisher(&self) -> Vec<String> {

@@ -5,7 +5,7 @@ use crate::error::NodeError;
 use crate::program::ProgramInfo;
 use crate::spec::{NodeSpec, PortSpec};
 use graspflow_schemas::{type_info, Message};
-use graspflow_transport::{Bus, Publisher, RawPublisher, RawSubscriber, Subscriber};
+use graspflow_transport::{Bus, InputWait, Publisher, RawPublisher, RawSubscriber, Subscriber};
 use serde::de::DeserializeOwned;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -118,6 +118,15 @@ impl Context {
             node: self.spec.id.clone(),
             message: format!("cannot write the ready mark {}: {err}", path.display()),
         })
+    }
+
+    /// One wait over `inputs` ([`InputWait`]): a node with several inputs wakes on whichever
+    /// has a sample first.
+    pub fn input_wait(&self, inputs: &[&RawSubscriber]) -> Result<InputWait, NodeError> {
+        let mut wait = InputWait::new()
+            .map_err(|err| NodeError::Failed { node: self.spec.id.clone(), message: err.to_string() })?;
+        inputs.iter().for_each(|input| wait.watch(input));
+        Ok(wait)
     }
 
     /// Whether the pipeline wired the input `name`; nodes with optional inputs ask first.

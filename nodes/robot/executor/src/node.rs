@@ -190,12 +190,10 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
     let joint_states: Subscriber<JointState> = ctx.input("joint_states")?;
     let estop: Option<Subscriber<Bool>> = ctx.optional_input("estop")?;
     let grasp_request: Option<Subscriber<GraspRequest>> = ctx.optional_input("grasp_request")?;
-    let mut arrivals = InputWait::new()
-        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
-    arrivals.watch(trajectory.raw());
-    arrivals.watch(joint_states.raw());
-    estop.iter().for_each(|s| arrivals.watch(s.raw()));
-    grasp_request.iter().for_each(|s| arrivals.watch(s.raw()));
+    let mut inputs = vec![trajectory.raw(), joint_states.raw()];
+    inputs.extend(estop.iter().map(Subscriber::raw));
+    inputs.extend(grasp_request.iter().map(Subscriber::raw));
+    let arrivals = ctx.input_wait(&inputs)?;
     Ok(Wiring {
         trajectory,
         joint_states,

@@ -188,9 +188,7 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
     let request: Subscriber<GraspRequest> = ctx.input("request")?;
     let detection: Subscriber<MarkerDetection> = ctx.input("detection")?;
     let joint_states: Subscriber<JointState> = ctx.input("joint_states")?;
-    let mut arrivals = InputWait::new()
-        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
-    [request.raw(), detection.raw(), joint_states.raw()].into_iter().for_each(|s| arrivals.watch(s));
+    let arrivals = ctx.input_wait(&[request.raw(), detection.raw(), joint_states.raw()])?;
     Ok(Wiring {
         request,
         detection,

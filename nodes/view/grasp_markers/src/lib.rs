@@ -17,8 +17,7 @@ use graspflow_schemas::trajectory_msgs::JointTrajectory;
 use graspflow_schemas::visualization_msgs::Marker;
 use graspflow_schemas::Message;
 use graspflow_sdk::{
-    receive, Context, InputWait, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger,
-    POLL_INTERVAL,
+    receive, Context, NodeError, ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger, POLL_INTERVAL,
 };
 use graspflow_visualization::{annotate, HandPath};
 use std::path::PathBuf;
@@ -49,10 +48,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let annotations = ctx.output::<ImageAnnotations>("annotations")?;
     let hand_path = ctx.output::<Marker>("hand_path")?;
     let path = hand_path_of(ctx)?;
-    let mut arrivals = InputWait::new()
-        .map_err(|err| NodeError::Failed { node: ctx.id().to_string(), message: err.to_string() })?;
-    arrivals.watch(detections.raw());
-    arrivals.watch(trajectories.raw());
+    let arrivals = ctx.input_wait(&[detections.raw(), trajectories.raw()])?;
     while !ctx.should_stop() {
         while let Some(detection) = receive(&mut detections, Duration::ZERO) {
             annotations.publish(&annotate(&detection))?;
