@@ -3,34 +3,39 @@
 //! returns: head set-points, statuses, and the one detection of a ready view.
 
 use crate::head::{step_toward, HeadAngles, HeadCommandError, HeadLimits};
-use crate::scan::scan_pattern;
+use crate::scan::{scan_from, scan_rows};
+use crate::track::{HeadTrack, Rest};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{
-    GazeStatus, MarkerDetection, GAZE_CONFIRMING, GAZE_NOT_FOUND, GAZE_READY, GAZE_SEARCHING, GAZE_SERVOING,
+    GazeStatus, MarkerDetection, GAZE_NOT_FOUND, GAZE_READY, GAZE_SEARCHING, GAZE_SERVOING,
 };
 use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
-use std::collections::VecDeque;
 
 /// How the gaze behaves; the defaults are the pipelines'.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GazeConfig {
-    /// Where the mark is brought in the image, pixels (the centre of the 320x240 frame).
+    /// Where the head brings a mark it turns to, pixels (the centre of the 320x240 frame).
     pub target_px: (f64, f64),
-    /// Close enough to the target to be ready, pixels.
-    pub tolerance_px: f64,
-    /// Frames the mark must be seen in, one after another, before servoing.
+    /// A view at rest is ready with the mark within this of the target, pixels; `None`: anywhere
+    /// at least `edge_margin_px` inside the image (the demonstrations' support, so the head turns
+    /// only to a mark it found while searching or one at the edge of the image).
+    pub tolerance_px: Option<f64>,
+    /// Frames the mark must be seen in, one after another, before a view is ready.
     pub confirm_frames: usize,
-    /// Frames without the mark during servoing that start the search again.
+    /// Frames without the mark while turning to it that start the search again.
     pub lost_frames: usize,
-    /// Settled frames looked at per scan view before the next view.
+    /// Frames without the mark looked at near each scan view before the next.
     pub dwell_frames: usize,
     /// A search that has not made the view ready by then ends as `not_found`.
     pub search_budget_secs: f64,
-    /// The head counts as settled when every reading of the last `settle_secs` is within
-    /// `settle_tolerance_rad` of the set-point.
+    /// The head is at rest when the readings of the last `settle_secs` lie within
+    /// `settle_tolerance_rad` of one another and it turns slower than `settle_speed_rad_per_s`
+    /// (the arm selector's own bound on a usable view) by its measured velocities, or by the
+    /// readings where the joint states carry no velocities.
     pub settle_secs: f64,
     pub settle_tolerance_rad: f64,
+    pub settle_speed_rad_per_s: f64,
     /// The ranges the head searches and servos within, radians: the demonstrations' head views
     /// were drawn from these, so the ready views lie inside what the model was trained on.
     pub yaw_range_rad: (f64, f64),
@@ -41,8 +46,8 @@ pub struct GazeConfig {
     pub servo_gain: f64,
     /// Focal lengths of the camera, pixels (the facts file's defaults).
     pub focal_px: (f64, f64),
-    /// A view at the edge of the ranges is accepted when the mark is at least this far inside
-    /// the image (the demonstrations kept 15 px).
+    /// A ready view shows the mark at least this far inside the image (the demonstrations kept
+    /// 15 px).
     pub edge_margin_px: f64,
 }
 
@@ -50,16 +55,17 @@ impl Default for GazeConfig {
     fn default() -> Self {
         Self {
             target_px: (160.0, 120.0),
-            tolerance_px: 8.0,
+            tolerance_px: None,
             confirm_frames: 3,
             lost_frames: 4,
-            dwell_frames: 2,
+            dwell_frames: 1,
             search_budget_secs: 8.0,
-            settle_secs: 0.15,
+            settle_secs: 0.1,
             settle_tolerance_rad: 0.006,
+            settle_speed_rad_per_s: 0.05,
             yaw_range_rad: (-0.6, 0.6),
             pitch_range_rad: (-0.3, 0.5),
-            speed_fraction: 0.3,
+            speed_fraction: 0.6,
             servo_gain: 0.9,
             focal_px: (278.236, 279.380),
             edge_margin_px: 15.0,
@@ -80,15 +86,30 @@ pub enum GazeOutput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase {
     Idle,
-    Searching { view: usize, misses: usize },
-    Confirming { seen: usize },
-    Servoing { lost: usize },
+    /// Going through the scan views; `misses` frames without the mark near the current one.
+    Searching {
+        view: usize,
+        misses: usize,
+    },
+    /// The mark was seen: the head turns to it (or holds), `lost` frames without it since.
+    Centring {
+        lost: usize,
+    },
 }
+
+/// A scan view counts as looked at once the head is this near it (the views overlap by more).
+const SCAN_REACH_RAD: f64 = 0.1;
+/// A sighting while the head turns moves its target only when it differs by more than this:
+/// the view at rest corrects what is left.
+const REAIM_RAD: f64 = 0.02;
+/// At the edge of the ranges a servo step that moves the target less than this makes no progress.
+const NO_PROGRESS_RAD: f64 = 1e-3;
 
 #[derive(Debug)]
 pub struct Gaze {
     config: GazeConfig,
     limits: HeadLimits,
+    rows: Vec<Vec<HeadAngles>>,
     scan: Vec<HeadAngles>,
     phase: Phase,
     trial: u32,
@@ -99,20 +120,20 @@ pub struct Gaze {
     /// When the set-point last reached its target (None while moving).
     arrived_secs: Option<f64>,
     last_tick_secs: Option<f64>,
-    /// Measured head angles by stamp (seconds), oldest first.
-    readings: VecDeque<(f64, HeadAngles)>,
+    track: HeadTrack,
+    /// Frames in a row that showed the mark, counted in every phase (a view already at rest on
+    /// the mark when the request comes is ready on the next frame).
+    sightings: usize,
 }
-
-/// Readings kept: two seconds at 50 Hz.
-const READINGS: usize = 100;
 
 impl Gaze {
     pub fn new(config: GazeConfig, limits: HeadLimits) -> Self {
-        let scan = scan_pattern(config.yaw_range_rad, config.pitch_range_rad);
+        let rows = scan_rows(config.yaw_range_rad, config.pitch_range_rad);
         Self {
             config,
             limits,
-            scan,
+            rows,
+            scan: Vec::new(),
             phase: Phase::Idle,
             trial: 0,
             started_secs: 0.0,
@@ -120,7 +141,8 @@ impl Gaze {
             setpoint: None,
             arrived_secs: None,
             last_tick_secs: None,
-            readings: VecDeque::with_capacity(READINGS),
+            track: HeadTrack::default(),
+            sightings: 0,
         }
     }
 
@@ -128,12 +150,20 @@ impl Gaze {
         self.phase == Phase::Idle
     }
 
-    /// A grasp is asked for: search from the head's current view.
+    /// A grasp is asked for: a mark in view is taken where it is, else the search starts from the
+    /// scan view nearest the head.
     pub fn on_request(&mut self, trial: u32, now_secs: f64) -> Vec<GazeOutput> {
         self.trial = trial;
         self.started_secs = now_secs;
-        if let Some((_, measured)) = self.readings.back() {
-            let here = self.limits.clamp(*measured, self.config.yaw_range_rad, self.config.pitch_range_rad);
+        let here = self.track.latest().map(|measured| {
+            self.limits.clamp(measured, self.config.yaw_range_rad, self.config.pitch_range_rad)
+        });
+        self.scan = scan_from(&self.rows, here.unwrap_or(self.target));
+        if self.sightings > 0 {
+            self.phase = Phase::Centring { lost: 0 };
+            return vec![self.status(GAZE_SERVOING, now_secs, None, "the mark is in view")];
+        }
+        if let Some(here) = here.filter(|_| self.setpoint.is_some()) {
             self.aim(here);
         }
         self.phase = Phase::Searching { view: 0, misses: 0 };
@@ -141,128 +171,103 @@ impl Gaze {
     }
 
     pub fn on_joint_state(&mut self, state: &JointState) {
-        let (Some(yaw), Some(pitch)) = (state.position_of("HeadYaw"), state.position_of("HeadPitch")) else {
-            return;
-        };
-        if !(yaw.is_finite() && pitch.is_finite()) {
-            return;
-        }
-        if self.readings.len() == READINGS {
-            self.readings.pop_front();
-        }
-        self.readings.push_back((secs(&state.header.stamp), (yaw, pitch)));
-        if self.setpoint.is_none() {
-            self.setpoint = Some((yaw, pitch));
-            self.target = (yaw, pitch);
+        if let Some(measured) = self.track.push(state) {
+            if self.setpoint.is_none() {
+                self.setpoint = Some(measured);
+                self.target = measured;
+            }
         }
     }
 
-    /// A detection; only those from frames taken while the head was settled count.
+    /// A detection from any frame; the head angles at its stamp place the mark.
     pub fn on_detection(&mut self, detection: &MarkerDetection) -> Vec<GazeOutput> {
         let stamp_secs = secs(&detection.header.stamp);
-        if self.phase == Phase::Idle || !self.settled_at(stamp_secs) {
-            return Vec::new();
-        }
         let found = detection.found && detection.cx.is_finite() && detection.cy.is_finite();
+        self.sightings = if found { self.sightings + 1 } else { 0 };
         match self.phase {
             Phase::Idle => Vec::new(),
-            Phase::Searching { view, misses } => self.search(found, view, misses, stamp_secs, detection),
-            Phase::Confirming { seen } => self.confirm(found, seen, stamp_secs, detection),
-            Phase::Servoing { lost } => self.servo(found, lost, stamp_secs, detection),
+            Phase::Searching { view, misses } if !found => self.search(view, misses, stamp_secs),
+            Phase::Searching { .. } => self.sighted(stamp_secs, detection),
+            Phase::Centring { lost } if !found => self.lost(lost, stamp_secs),
+            Phase::Centring { .. } => self.centre(stamp_secs, detection),
         }
     }
 
-    fn search(
-        &mut self,
-        found: bool,
-        view: usize,
-        misses: usize,
-        stamp_secs: f64,
-        detection: &MarkerDetection,
-    ) -> Vec<GazeOutput> {
-        if found {
-            self.phase = Phase::Confirming { seen: 0 };
-            return self.confirm(true, 0, stamp_secs, detection);
+    /// No mark in this frame: once the head has looked near the current scan view, the next one.
+    fn search(&mut self, view: usize, misses: usize, stamp_secs: f64) -> Vec<GazeOutput> {
+        let near = self.arrived_secs.is_some_and(|arrived| stamp_secs >= arrived)
+            && self.track.at(stamp_secs).is_some_and(|at| far_by(at, self.target) <= SCAN_REACH_RAD);
+        if !near {
+            return Vec::new();
         }
         if misses + 1 < self.config.dwell_frames {
             self.phase = Phase::Searching { view, misses: misses + 1 };
             return Vec::new();
         }
-        let next = self.scan[view % self.scan.len()];
+        if let Some(next) = self.scan.get(view % self.scan.len().max(1)).copied() {
+            self.aim(next);
+        }
         self.phase = Phase::Searching { view: view + 1, misses: 0 };
-        self.aim(next);
         Vec::new()
     }
 
-    fn confirm(
-        &mut self,
-        found: bool,
-        seen: usize,
-        stamp_secs: f64,
-        detection: &MarkerDetection,
-    ) -> Vec<GazeOutput> {
-        if !found {
-            self.phase = Phase::Searching { view: 0, misses: 0 };
-            return vec![self.status(GAZE_SEARCHING, stamp_secs, None, "the mark was not seen again")];
-        }
-        if seen + 1 < self.config.confirm_frames {
-            self.phase = Phase::Confirming { seen: seen + 1 };
-            return if seen == 0 {
-                vec![self.status(GAZE_CONFIRMING, stamp_secs, Some(detection), "")]
-            } else {
-                Vec::new()
-            };
-        }
-        self.phase = Phase::Servoing { lost: 0 };
+    /// The mark is seen while searching: the head turns to it.
+    fn sighted(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
+        self.phase = Phase::Centring { lost: 0 };
         let mut outputs = vec![self.status(GAZE_SERVOING, stamp_secs, Some(detection), "")];
-        outputs.extend(self.servo(true, 0, stamp_secs, detection));
+        outputs.extend(self.centre(stamp_secs, detection));
         outputs
     }
 
-    /// One servo step on a settled frame: ready when the mark is at the target (or as near as
-    /// the ranges allow), else a new set-point that brings it there.
-    fn servo(
-        &mut self,
-        found: bool,
-        lost: usize,
-        stamp_secs: f64,
-        detection: &MarkerDetection,
-    ) -> Vec<GazeOutput> {
-        if !found {
-            if lost + 1 >= self.config.lost_frames {
-                self.phase = Phase::Searching { view: 0, misses: 0 };
-                return vec![self.status(
-                    GAZE_SEARCHING,
-                    stamp_secs,
-                    None,
-                    "the mark was lost while servoing",
-                )];
-            }
-            self.phase = Phase::Servoing { lost: lost + 1 };
+    fn lost(&mut self, lost: usize, stamp_secs: f64) -> Vec<GazeOutput> {
+        if lost + 1 < self.config.lost_frames {
+            self.phase = Phase::Centring { lost: lost + 1 };
             return Vec::new();
         }
-        self.phase = Phase::Servoing { lost: 0 };
-        let (tx, ty) = self.config.target_px;
-        let (ex, ey) = (detection.cx - tx, detection.cy - ty);
-        if ex.hypot(ey) <= self.config.tolerance_px {
-            return self.ready(stamp_secs, detection, "");
+        let here = self.track.latest().unwrap_or(self.target);
+        self.scan = scan_from(&self.rows, here);
+        self.phase = Phase::Searching { view: 0, misses: 0 };
+        vec![self.status(GAZE_SEARCHING, stamp_secs, None, "the mark was lost")]
+    }
+
+    /// One frame with the mark while turning to it: ready when the head is at rest, the mark near
+    /// the target and well inside the image, and seen in enough frames; else a servo step.
+    fn centre(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
+        self.phase = Phase::Centring { lost: 0 };
+        let Some(seen_from) = self.track.at(stamp_secs) else { return Vec::new() };
+        let wanted = self.centring(seen_from, detection);
+        if !self.at_rest(stamp_secs) {
+            if far_by(wanted, self.target) > REAIM_RAD {
+                self.aim(wanted);
+            }
+            return Vec::new();
         }
-        let Some(seen_from) = self.reading_at(stamp_secs) else { return Vec::new() };
+        let (tx, ty) = self.config.target_px;
+        let off_target_px = (detection.cx - tx).hypot(detection.cy - ty);
+        let near_target = self.config.tolerance_px.is_none_or(|tolerance| off_target_px <= tolerance);
+        let stuck = far_by(wanted, self.target) < NO_PROGRESS_RAD;
+        let acceptable = self.inside_margin(detection) && (near_target || stuck);
+        if !acceptable {
+            self.aim(wanted);
+            return Vec::new();
+        }
+        if self.sightings < self.config.confirm_frames || stamp_secs < self.started_secs {
+            return Vec::new();
+        }
+        let note = if near_target { "" } else { "at the edge of the head's range" };
+        self.ready(stamp_secs, detection, note)
+    }
+
+    /// The head angles that bring the mark seen from `seen_from` to the target, in the ranges.
+    fn centring(&self, seen_from: HeadAngles, detection: &MarkerDetection) -> HeadAngles {
+        let (tx, ty) = self.config.target_px;
         let (fx, fy) = self.config.focal_px;
         let gain = self.config.servo_gain;
-        let wanted = (seen_from.0 - gain * (ex / fx).atan(), seen_from.1 + gain * (ey / fy).atan());
-        let next = self.limits.clamp(wanted, self.config.yaw_range_rad, self.config.pitch_range_rad);
-        tracing::debug!(cx = detection.cx, cy = detection.cy, yaw = next.0, pitch = next.1, "servo step");
-        // At the edge of a range the error along that axis cannot shrink: ready once the other
-        // axis is on target and the mark is well inside the image.
-        let (yaw_held, pitch_held) = ((wanted.0 - next.0).abs() > 1e-6, (wanted.1 - next.1).abs() > 1e-6);
-        let tolerance = self.config.tolerance_px;
-        let rest_on_target = (yaw_held || ex.abs() <= tolerance) && (pitch_held || ey.abs() <= tolerance);
-        if (yaw_held || pitch_held) && rest_on_target && self.inside_margin(detection) {
-            return self.ready(stamp_secs, detection, "at the edge of the head's range");
-        }
-        self.aim(next);
-        Vec::new()
+        let wanted = (
+            seen_from.0 - gain * ((detection.cx - tx) / fx).atan(),
+            seen_from.1 + gain * ((detection.cy - ty) / fy).atan(),
+        );
+        self.limits.clamp(wanted, self.config.yaw_range_rad, self.config.pitch_range_rad)
     }
 
     fn ready(&mut self, stamp_secs: f64, detection: &MarkerDetection, note: &str) -> Vec<GazeOutput> {
@@ -275,6 +280,18 @@ impl Gaze {
         let margin = self.config.edge_margin_px;
         let (w, h) = (f64::from(detection.image_width), f64::from(detection.image_height));
         (margin..=w - margin).contains(&detection.cx) && (margin..=h - margin).contains(&detection.cy)
+    }
+
+    /// Whether the frame stamped `stamp_secs` was taken with the set-point still and the head at
+    /// rest on it.
+    fn at_rest(&self, stamp_secs: f64) -> bool {
+        let rest = Rest {
+            window_secs: self.config.settle_secs,
+            spread_rad: self.config.settle_tolerance_rad,
+            speed_rad_per_s: self.config.settle_speed_rad_per_s,
+        };
+        self.arrived_secs.is_some_and(|arrived| stamp_secs >= arrived)
+            && self.track.at_rest(stamp_secs, &rest)
     }
 
     /// One control period: the set-point moves toward the target; a search past its budget ends.
@@ -317,31 +334,6 @@ impl Gaze {
         }
     }
 
-    /// Whether the frame stamped `stamp_secs` was taken with the head at rest on its target.
-    fn settled_at(&self, stamp_secs: f64) -> bool {
-        let Some(arrived_secs) = self.arrived_secs else { return false };
-        let window_start = stamp_secs - self.config.settle_secs;
-        if window_start < arrived_secs {
-            return false;
-        }
-        let tolerance = self.config.settle_tolerance_rad;
-        let window: Vec<&HeadAngles> = self
-            .readings
-            .iter()
-            .filter(|(t, _)| (window_start..=stamp_secs).contains(t))
-            .map(|(_, a)| a)
-            .collect();
-        window.len() >= 3
-            && window.iter().all(|(yaw, pitch)| {
-                (yaw - self.target.0).abs() <= tolerance && (pitch - self.target.1).abs() <= tolerance
-            })
-    }
-
-    /// The latest reading stamped at or before `stamp_secs`.
-    fn reading_at(&self, stamp_secs: f64) -> Option<HeadAngles> {
-        self.readings.iter().rev().find(|(t, _)| *t <= stamp_secs).map(|(_, a)| *a)
-    }
-
     fn status(
         &self,
         state: &str,
@@ -350,8 +342,8 @@ impl Gaze {
         reason: &str,
     ) -> GazeOutput {
         let head = detection
-            .and_then(|d| self.reading_at(secs(&d.header.stamp)))
-            .or_else(|| self.readings.back().map(|(_, a)| *a))
+            .and_then(|d| self.track.at_or_before(secs(&d.header.stamp)))
+            .or_else(|| self.track.latest())
             .unwrap_or((f64::NAN, f64::NAN));
         let stamp = detection.map_or_else(|| Time::from_nanos((at_secs * 1e9) as u64), |d| d.header.stamp);
         GazeOutput::Status(GazeStatus {
@@ -366,6 +358,11 @@ impl Gaze {
             reason: reason.to_string(),
         })
     }
+}
+
+/// The larger of the two angle differences, radians.
+fn far_by(a: HeadAngles, b: HeadAngles) -> f64 {
+    (a.0 - b.0).abs().max((a.1 - b.1).abs())
 }
 
 fn secs(stamp: &Time) -> f64 {

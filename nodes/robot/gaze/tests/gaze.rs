@@ -1,8 +1,12 @@
-//! The gaze behaviour on a simulated clock against a small camera model: it searches, confirms,
-//! servos the mark to the target on settled frames only, ends as not_found when the detections
-//! stop, and every head set-point it sends passes the limit and speed check.
+//! The gaze behaviour on a simulated clock against a small camera model: a mark in view is taken
+//! where it is, one far off centre or out of view is turned to (frames taken while the head turns
+//! count for finding it), a view is ready only with the head at rest, the search ends as
+//! not_found when the detections stop, and every head set-point it sends passes the limit and
+//! speed check.
 
-use graspflow_gaze::{Gaze, GazeConfig, GazeOutput, HeadAngles, HeadCommandError, HeadLimits};
+use graspflow_gaze::{
+    scan_from, scan_rows, Gaze, GazeConfig, GazeOutput, HeadAngles, HeadCommandError, HeadLimits,
+};
 use graspflow_robot::Pepper;
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::graspflow_msgs::{GazeStatus, MarkerDetection, GAZE_NOT_FOUND, GAZE_READY};
@@ -46,7 +50,8 @@ fn reading(at_secs: f64, head: HeadAngles) -> JointState {
 
 struct Run {
     statuses: Vec<GazeStatus>,
-    ready: Vec<(MarkerDetection, HeadAngles)>,
+    /// Each ready detection, the head then, and how far it turned over the 60 ms before.
+    ready: Vec<(MarkerDetection, HeadAngles, f64)>,
     commands: usize,
     head: HeadAngles,
 }
@@ -59,6 +64,7 @@ fn simulate(mark_at: Option<HeadAngles>, seconds: f64, frames_until: f64) -> Run
     let mut head: HeadAngles = (0.0, 0.2);
     let mut setpoint = head;
     let mut previous = head;
+    let mut history = vec![head];
     let mut run = Run { statuses: Vec::new(), ready: Vec::new(), commands: 0, head };
     gaze.on_joint_state(&reading(START_SECS, head));
     let mut outputs = gaze.on_request(7, START_SECS);
@@ -67,6 +73,7 @@ fn simulate(mark_at: Option<HeadAngles>, seconds: f64, frames_until: f64) -> Run
         let now = START_SECS + step as f64 * DT_SECS;
         head.0 += (setpoint.0 - head.0) * DT_SECS / 0.1;
         head.1 += (setpoint.1 - head.1) * DT_SECS / 0.1;
+        history.push(head);
         gaze.on_joint_state(&reading(now, head));
         if step % 2 == 0 && now - START_SECS < frames_until {
             let seen = mark_at.and_then(|m| project(head, m));
@@ -84,7 +91,10 @@ fn simulate(mark_at: Option<HeadAngles>, seconds: f64, frames_until: f64) -> Run
                     setpoint = next;
                     run.commands += 1;
                 }
-                GazeOutput::Ready(found) => run.ready.push((found, head)),
+                GazeOutput::Ready(found) => {
+                    let before = history[history.len().saturating_sub(4)];
+                    run.ready.push((found, head, (head.0 - before.0).abs().max((head.1 - before.1).abs())));
+                }
                 GazeOutput::Status(status) => run.statuses.push(status),
             }
         }
@@ -98,12 +108,27 @@ fn final_state(run: &Run) -> &str {
 }
 
 #[test]
-fn a_mark_in_view_is_confirmed_and_servoed_to_the_target() {
+fn a_mark_in_view_is_taken_where_it_is_without_turning_the_head() {
+    // Seen at (118, 153) from the start: well inside the image.
     let run = simulate(Some((0.15, 0.32)), 6.0, f64::INFINITY);
     assert_eq!(final_state(&run), GAZE_READY, "{:?}", run.statuses);
-    let (ready, head) = run.ready.first().cloned().expect("one ready view");
-    assert!((ready.cx - 160.0).hypot(ready.cy - 120.0) <= 8.0, "{ready:?}");
-    assert!((head.0 - 0.15).abs() < 0.03 && (head.1 - 0.32).abs() < 0.03, "{head:?}");
+    let (ready, head, _) = run.ready.first().cloned().expect("one ready view");
+    assert!((ready.cx - 118.15).abs() < 1.0 && (ready.cy - 153.48).abs() < 1.0, "{ready:?}");
+    assert_eq!(head, (0.0, 0.2), "the head did not move");
+    let elapsed = run.statuses.last().expect("status").elapsed_secs;
+    assert!(elapsed < 0.2, "ready on the first frames after the request: {elapsed} s");
+    assert_eq!(run.ready.len(), 1, "one ready view per request");
+}
+
+#[test]
+fn a_mark_at_the_edge_of_the_image_is_turned_to_and_ready_only_with_the_head_at_rest() {
+    // Seen at (12, 120) from the start: inside the 15 px margin the demonstrations kept clear.
+    let run = simulate(Some((0.53, 0.2)), 6.0, f64::INFINITY);
+    assert_eq!(final_state(&run), GAZE_READY, "{:?}", run.statuses);
+    let (ready, head, turned) = run.ready.first().cloned().expect("one ready view");
+    assert!((ready.cx - 160.0).hypot(ready.cy - 120.0) <= 30.0, "{ready:?}");
+    assert!((head.0 - 0.53).abs() < 0.1, "{head:?}");
+    assert!(turned <= 0.006, "the head turned {turned} rad over the 60 ms before the ready frame");
     assert_eq!(run.ready.len(), 1, "one ready view per request");
 }
 
@@ -148,4 +173,16 @@ fn head_commands_outside_the_limits_or_too_fast_are_refused() {
         Err(HeadCommandError::NotFinite { .. })
     ));
     assert_eq!(limits.check((0.0, 0.0), (0.04, 0.05), 0.02, 0.3), Ok(()));
+}
+
+#[test]
+fn the_search_skips_what_the_head_already_sees_and_sweeps_to_the_far_end_first() {
+    let config = GazeConfig::default();
+    let rows = scan_rows(config.yaw_range_rad, config.pitch_range_rad);
+    let order = scan_from(&rows, (0.55, 0.05));
+    let near = |a: HeadAngles, b: HeadAngles| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9;
+    assert!(near(order[0], (-0.6, 0.1)) && near(order[1], (0.0, 0.1)), "{order:?}");
+    assert_eq!(order.len(), rows.iter().map(Vec::len).sum::<usize>() - 1, "{order:?}");
+    let everything = scan_from(&rows, (2.0, 2.0));
+    assert_eq!(everything.len(), rows.iter().map(Vec::len).sum::<usize>(), "{everything:?}");
 }
