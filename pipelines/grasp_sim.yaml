@@ -107,11 +107,16 @@ nodes:
     program: trials
     params: {count: 20, seed: 0, placement: random, start_noise_rad: 0.2}
     on_exit: shutdown
+    # Started once every other node of its host said it is ready (model loaded, ports open).
+    start: after-ready
     inputs:
       grasp_result: {topic: /grasp_result}
       status: {topic: /execution/status}
       timing: {topic: /trajectory/timing}
       gaze: {topic: /gaze/status}
+      # How long "grasp now" takes to move the arm, and whether the mark was in view then.
+      detection: {topic: /marker, queue: keep_latest}
+      joint_commands: {topic: /joint_commands}
     outputs:
       scene: {topic: /sim/scene}
       grasp_request: {topic: /grasp_request}

@@ -132,6 +132,9 @@ pub struct RunArgs {
     /// Seconds between SIGTERM and SIGKILL when stopping nodes.
     #[arg(long, default_value_t = 5.0)]
     grace: f64,
+    /// Seconds the nodes with `start: after-ready` wait for the others to say they are ready.
+    #[arg(long, default_value_t = 60.0)]
+    ready_timeout: f64,
     /// End with the nodes' reports as one JSON object on the last line of standard output.
     #[arg(long)]
     json: bool,
@@ -167,11 +170,18 @@ impl RunArgs {
             );
         }
         print_reports(&summary, &stages, &motion, self.json);
-        if let StopReason::NodeFailed { id, status } = summary.reason {
-            bail!(
+        match summary.reason {
+            StopReason::NodeFailed { id, status } => bail!(
                 "node {id} failed ({status}) and may not be restarted again; see {}",
                 summary.run_dir.join(format!("{id}.log")).display()
-            );
+            ),
+            StopReason::NotReady { nodes, waited_millis } => bail!(
+                "{} did not say ready within {:.1} s (--ready-timeout), so the nodes that wait for them were not started; see their logs in {}",
+                nodes.join(", "),
+                waited_millis as f64 / 1e3,
+                summary.run_dir.display()
+            ),
+            _ => {}
         }
         Ok(())
     }
@@ -194,6 +204,7 @@ impl RunArgs {
         let mut settings = RunSettings::new(std::env::current_exe()?, self.run_dir.clone());
         settings.duration = self.duration_secs.map(|secs| seconds("--for", secs)).transpose()?;
         settings.grace = seconds("--grace", self.grace)?;
+        settings.ready_timeout = seconds("--ready-timeout", self.ready_timeout)?;
         Ok(settings)
     }
 }

@@ -1,6 +1,8 @@
 //! `graspflow run` end to end, with real node processes: messages flow and can be tapped from
 //! another process; a SIGKILLed node is restarted and the flow resumes; SIGINT leaves no node
-//! process and no iceoryx2 service behind; a crash-looping node ends the run with its name.
+//! process and no iceoryx2 service behind; a crash-looping node ends the run with its name; a
+//! node with `start: after-ready` starts once the others said they are ready, and a node that
+//! never does ends the run with its name.
 
 use nix::sys::signal::{kill, Signal};
 use nix::unistd::Pid;
@@ -314,4 +316,55 @@ fn a_table_of_negative_size_or_not_a_number_is_refused_where_it_is_written() {
         let place = format!("{name}:{line}:");
         assert!(err.contains(&place) && err.contains(why), "{name}: expected {place} and {why:?}: {err}");
     }
+}
+
+/// A pipeline with a `start: after-ready` sink behind a node `slow` whose program is `script`.
+fn held_behind(s: &Scenario, script: &str) -> PathBuf {
+    let path = s.write("slow.sh", script);
+    std::fs::set_permissions(&path, std::os::unix::fs::PermissionsExt::from_mode(0o755)).expect("chmod");
+    s.write(
+        "held.yaml",
+        &format!(
+            r#"bus: {{prefix: {}, zenoh: {{multicast_scouting: false, listen: ["{}"]}}}}
+nodes:
+  - id: source
+    program: counter
+    params: {{rate_hz: 50, count: 20}}
+    outputs: {{count: {{topic: /count}}}}
+  - id: slow
+    path: ./slow.sh
+  - id: sink
+    program: sink
+    start: after-ready
+    inputs: {{in: {{topic: /count}}}}
+"#,
+            s.prefix, s.rendezvous
+        ),
+    )
+}
+
+#[test]
+fn a_node_that_never_says_ready_holds_back_those_that_wait_and_is_named() {
+    let s = Scenario::new("notready");
+    let pipeline = held_behind(&s, "#!/bin/sh\nexec sleep 30\n");
+    let (mut child, lines) = s.launch(&pipeline, &["--ready-timeout", "1"]);
+    let failure = expect_line(&lines, "did not say ready");
+    assert!(failure.contains("slow") && !failure.contains("source"), "{failure}");
+    assert!(!wait_exit(&mut child).success());
+    let runs = std::fs::read_dir(s.dir.join("runs")).expect("runs").flatten().next().expect("a run folder");
+    assert!(!runs.path().join("sink.ready").exists(), "the sink was never started");
+}
+
+#[test]
+fn a_node_that_waits_starts_once_the_others_are_ready() {
+    let s = Scenario::new("ready");
+    // Says ready after half a second as the SDK would (the mark named in its spec), then stays.
+    let script = "#!/bin/sh\nsleep 0.5\nmark=$(sed -n 's/.*\"ready\": *\"\\([^\"]*\\)\".*/\\1/p' \"$2\")\n: > \"$mark\"\nexec sleep 30\n";
+    let pipeline = held_behind(&s, script);
+    let (mut child, lines) = s.launch(&pipeline, &["--for", "5"]);
+    let ready = expect_line(&lines, "graph ready in");
+    assert!(ready.contains("last: slow"), "{ready}");
+    let started = expect_line(&lines, "node=sink");
+    assert!(started.contains("started"), "{started}");
+    let _ = wait_exit(&mut child);
 }

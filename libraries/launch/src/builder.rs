@@ -180,10 +180,12 @@ pub struct RunSettings {
     pub linger: Duration,
     /// The registry folder the run registers in.
     pub registry: PathBuf,
+    /// How long the nodes with `start: after-ready` wait for the others to say they are ready.
+    pub ready_timeout: Duration,
 }
 
 impl RunSettings {
-    /// No time limit, 5 s of grace, 1 s of linger, this user's registry.
+    /// No time limit, 5 s of grace, 1 s of linger, this user's registry, 60 s for readiness.
     pub fn new(graspflow: PathBuf, runs: PathBuf) -> Self {
         Self {
             graspflow,
@@ -192,6 +194,7 @@ impl RunSettings {
             grace: Duration::from_secs(5),
             linger: Duration::from_secs(1),
             registry: crate::registry::registry_dir(),
+            ready_timeout: Duration::from_secs(60),
         }
     }
 }
@@ -223,6 +226,7 @@ impl LaunchPlan {
             linger: settings.linger,
             overrides: self.overrides.clone(),
             registry: settings.registry.clone(),
+            ready_timeout: settings.ready_timeout,
         };
         run_until(&self.graph, &options, stop)
     }

@@ -15,6 +15,18 @@ pub enum OnExit {
     Shutdown,
 }
 
+/// When the launcher starts a node.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// With the others, in pipeline order.
+    #[default]
+    Now,
+    /// Once every other node of its host says it is ready (`Context::ready`: its model loaded,
+    /// its ports open); e.g. an experiment driver, which then needs no grace period.
+    AfterReady,
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RestartPolicy {

@@ -1,7 +1,7 @@
 //! Stage two: the validated graph. Everything in it has been checked; the launcher and the
 //! `graph` command work from this, never from the raw file.
 
-use crate::choices::{OnExit, RestartPolicy};
+use crate::choices::{OnExit, RestartPolicy, Start};
 use graspflow_sdk::{NodeSpec, PortSpec};
 use graspflow_transport::{Backend, BusConfig};
 use std::collections::BTreeMap;
@@ -45,6 +45,7 @@ pub struct GraphNode {
     pub restart: Restart,
     pub host: Option<String>,
     pub on_exit: OnExit,
+    pub start: Start,
     /// Started before the others, which wait until it says it is subscribed (`Context::ready`)
     /// or the launcher's patience (`READY_PATIENCE`) ran out: the taps a launch adds (a recorder,
     /// a viewer).
@@ -96,6 +97,7 @@ impl GraphNode {
             launched: false,
             report: None,
             ready: None,
+            launched_unix_nanos: None,
         }
     }
 

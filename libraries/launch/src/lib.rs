@@ -27,6 +27,7 @@ mod overrides;
 mod process;
 pub mod provenance;
 pub mod raw;
+mod readiness;
 pub mod registry;
 mod rendezvous;
 pub mod replay;
@@ -38,7 +39,7 @@ pub mod trace;
 mod validate;
 
 pub use builder::{GraphBuilder, LaunchPlan, Links, RunSettings};
-pub use choices::{OnExit, RestartPolicy, TopicBackend};
+pub use choices::{OnExit, RestartPolicy, Start, TopicBackend};
 pub use diagnostic::{Diagnostic, PipelineError};
 pub use error::{BuildError, LaunchError};
 pub use graph::{Executable, Graph, GraphNode, GraphTopic, Restart};

@@ -1,7 +1,7 @@
 //! Stage one: the pipeline file as written. Every name a validation error may point at keeps
 //! its line and column (`Spanned`); unknown keys are rejected by the parser itself.
 
-use crate::choices::{OnExit, RestartPolicy, TopicBackend};
+use crate::choices::{OnExit, RestartPolicy, Start, TopicBackend};
 use graspflow_transport::BusConfig;
 use schemars::JsonSchema;
 use serde::Deserialize;
@@ -71,6 +71,10 @@ pub struct RawNode {
     /// whole run (as `on_exit=Shutdown()` does in `ros2 launch`); e.g. an experiment driver.
     #[serde(default)]
     pub on_exit: OnExit,
+    /// `now` (default) or `after-ready`: started once every other node of its host said it is
+    /// ready, within `graspflow run --ready-timeout` (60 s).
+    #[serde(default)]
+    pub start: Start,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]

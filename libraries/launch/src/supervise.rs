@@ -2,13 +2,14 @@
 //! their policy, and stops everything cleanly: SIGTERM to each node, SIGKILL after a grace
 //! period, then removal of the shared memory of any node that died without cleaning up.
 
-use crate::choices::{OnExit, RestartPolicy};
+use crate::choices::{OnExit, RestartPolicy, Start};
 use crate::denials::DenialWatch;
 use crate::error::LaunchError;
 use crate::graph::{Graph, GraphNode};
 use crate::hosts::{HostSummary, Hosts};
 use crate::latches::Latches;
 use crate::process::{spawn, NodeProcess};
+use crate::readiness::{ready_path, Gate, ReadyGate, Waited};
 use crate::registry::{check_prefix_free, now_unix_nanos, Registration, RunningNode, RunningPipeline};
 use crate::rendezvous::{node_bus, start_router, Rendezvous};
 use crate::session::{launcher_session_id, session_id, LAUNCHER_ID};
@@ -53,6 +54,8 @@ pub(crate) struct RunOptions {
     pub overrides: Vec<String>,
     /// The registry folder this run registers in ([`crate::registry::registry_dir`]).
     pub registry: PathBuf,
+    /// How long the nodes with `start: after-ready` wait for the others.
+    pub ready_timeout: Duration,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -77,6 +80,11 @@ pub enum StopReason {
         host: String,
         reason: String,
     },
+    /// Nodes with `start: after-ready` waited in vain: these did not say they were ready.
+    NotReady {
+        nodes: Vec<String>,
+        waited_millis: u64,
+    },
 }
 
 impl std::fmt::Display for StopReason {
@@ -89,6 +97,9 @@ impl std::fmt::Display for StopReason {
             Self::Signal => f.write_str("stopped by a signal"),
             Self::NodeFailed { id, .. } => write!(f, "node {id} failed"),
             Self::HostEnded { host, reason } => write!(f, "host {host} ended: {reason}"),
+            Self::NotReady { nodes, waited_millis } => {
+                write!(f, "not ready after {:.1} s: {}", *waited_millis as f64 / 1e3, nodes.join(", "))
+            }
         }
     }
 }
@@ -146,13 +157,14 @@ pub(crate) fn run_until(
     let mut nodes = prepare(graph, options, &rendezvous.local)?;
     let mut beside = Beside::open(graph, options, rendezvous)?;
     let width = nodes.iter().map(|s| s.node.id.len()).max().unwrap_or(0);
-    for supervised in &mut nodes {
+    let mut gate = ReadyGate::new(options.ready_timeout);
+    for supervised in nodes.iter_mut().filter(|s| s.node.start == Start::Now) {
         start(supervised, options, width)?;
         if supervised.node.starts_first {
             wait_ready(supervised, &options.run_dir);
         }
     }
-    let reason = supervise(&mut nodes, &mut beside, options, width, &stop)?;
+    let reason = supervise(&mut nodes, &mut beside, &mut gate, options, width, &stop)?;
     if reason == StopReason::SourcesFinished {
         linger(&mut nodes, options, width, &stop)?;
     }
@@ -167,6 +179,7 @@ pub(crate) fn run_until(
 fn supervise(
     nodes: &mut [Supervised],
     beside: &mut Beside,
+    gate: &mut ReadyGate,
     options: &RunOptions,
     width: usize,
     stop: &AtomicBool,
@@ -174,6 +187,9 @@ fn supervise(
     let deadline = options.duration.map(|d| Instant::now() + d);
     loop {
         if let Some(reason) = tick(nodes, options, width, stop, deadline)? {
+            return Ok(reason);
+        }
+        if let Some(reason) = start_held(nodes, gate, options, width)? {
             return Ok(reason);
         }
         if let Some(reason) = beside.poll(nodes) {
@@ -315,6 +331,7 @@ fn prepare<'g>(
     let bus = node_bus(&graph.bus, rendezvous);
     let dir = &options.run_dir;
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    let launched_unix_nanos = now_unix_nanos();
     check_assigned(graph, options.host.as_deref())?;
     let nodes: Vec<&GraphNode> = graph.nodes_on(options.host.as_deref()).collect();
     if nodes.is_empty() {
@@ -327,7 +344,8 @@ fn prepare<'g>(
             let mut spec = node.spec(&bus);
             spec.launched = true;
             spec.report = Some(report_path(dir, &node.id));
-            spec.ready = node.starts_first.then(|| ready_path(dir, &node.id));
+            spec.ready = Some(ready_path(dir, &node.id));
+            spec.launched_unix_nanos = Some(launched_unix_nanos);
             let log_path = dir.join(format!("{}.log", node.id));
             let log = File::create(&log_path).map_err(io_error(&log_path))?;
             Ok(Supervised {
@@ -404,6 +422,42 @@ fn tick(
         }
     }
     Ok(finished(nodes))
+}
+
+/// Starts the nodes with `start: after-ready` once every other node said it is ready (or
+/// finished); `Some` when the timeout passed first. Without such nodes only logs when the graph
+/// was ready.
+fn start_held(
+    nodes: &mut [Supervised],
+    gate: &mut ReadyGate,
+    options: &RunOptions,
+    width: usize,
+) -> Result<Option<StopReason>, LaunchError> {
+    let marks: Vec<PathBuf> = nodes.iter().map(|s| ready_path(&options.run_dir, &s.node.id)).collect();
+    let waited: Vec<Waited> = nodes
+        .iter()
+        .zip(&marks)
+        .filter(|(s, _)| s.node.start == Start::Now)
+        .map(|(s, mark)| Waited { id: &s.node.id, mark, finished: s.finished })
+        .collect();
+    let held = nodes.iter().any(|s| s.node.start == Start::AfterReady);
+    match gate.check(&waited) {
+        Gate::Waiting | Gate::Done => Ok(None),
+        Gate::TimedOut { not_ready, after } if held => {
+            tracing::error!(nodes = ?not_ready, "not ready after {after:?}: the nodes with start: after-ready were not started");
+            Ok(Some(StopReason::NotReady { nodes: not_ready, waited_millis: after.as_millis() as u64 }))
+        }
+        Gate::TimedOut { .. } => Ok(None),
+        Gate::Open { after } => {
+            let slowest =
+                gate.slowest().map(|(id, at)| format!(" (last: {id} at {:.2} s)", at.as_secs_f64()));
+            tracing::info!("graph ready in {:.2} s{}", after.as_secs_f64(), slowest.unwrap_or_default());
+            for s in nodes.iter_mut().filter(|s| s.node.start == Start::AfterReady) {
+                start(s, options, width)?;
+            }
+            Ok(None)
+        }
+    }
 }
 
 /// Keeps supervising for `options.linger` after the sources finished (or until a signal).
@@ -488,10 +542,6 @@ fn still_running(s: &mut Supervised) -> bool {
         }
         None => true,
     }
-}
-
-fn ready_path(run_dir: &Path, id: &str) -> PathBuf {
-    run_dir.join(format!("{id}.ready"))
 }
 
 /// Waits until the node marked itself ready, exited, or [`READY_PATIENCE`] passed.

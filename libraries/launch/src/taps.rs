@@ -5,7 +5,7 @@
 //! each part comes from the caller, and the catalogue must declare the parameters the launcher
 //! gives it.
 
-use crate::choices::{OnExit, RestartPolicy};
+use crate::choices::{OnExit, RestartPolicy, Start};
 use crate::error::BuildError;
 use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
 use crate::provenance::Provenance;
@@ -110,6 +110,7 @@ fn add_tap(graph: &mut Graph, tap: Tap, catalog: &[ProgramInfo]) -> Result<(), B
         restart: Restart { policy: RestartPolicy::Never, max_restarts: 0, backoff: Duration::from_secs(1) },
         host: tap.host.map(String::from),
         on_exit: OnExit::Continue,
+        start: Start::Now,
         starts_first: true,
     };
     for name in tap.topics {

@@ -146,6 +146,7 @@ impl Checker<'_> {
             restart,
             host: node.host.clone(),
             on_exit: node.on_exit,
+            start: node.start,
             starts_first: false,
         })
     }

@@ -15,12 +15,15 @@ pub struct Context {
     spec: NodeSpec,
     bus: Bus,
     stop: Arc<AtomicBool>,
+    /// Whether the ready mark is written (by [`Context::ready`], or the first
+    /// [`Context::should_stop`]).
+    said_ready: AtomicBool,
 }
 
 impl Context {
     pub fn new(spec: NodeSpec, stop: Arc<AtomicBool>) -> Self {
         let bus = Bus::new(iceoryx_node_name(&spec.id), spec.bus.clone());
-        Self { spec, bus, stop }
+        Self { spec, bus, stop, said_ready: AtomicBool::new(false) }
     }
 
     pub fn id(&self) -> &str {
@@ -31,8 +34,15 @@ impl Context {
         &self.spec
     }
 
-    /// True once SIGINT or SIGTERM arrived: finish the current step and return.
+    /// True once SIGINT or SIGTERM arrived: finish the current step and return. The first call
+    /// also says the node is ready ([`Context::ready`]): a node asks it first in its loop, after
+    /// it loaded what it needs and opened its ports.
     pub fn should_stop(&self) -> bool {
+        if !self.said_ready.load(Ordering::Relaxed) {
+            if let Err(err) = self.ready() {
+                tracing::error!("{err}");
+            }
+        }
         self.stop.load(Ordering::Relaxed)
     }
 
@@ -110,9 +120,11 @@ impl Context {
         }
     }
 
-    /// Tells the launcher this node is subscribed to its inputs, so that it may start the rest
-    /// of the graph (a recorder then misses none of the first messages); a no-op without one.
+    /// Tells the launcher this node is ready: its ports are open and what it loads is loaded,
+    /// so the launcher may start what waits for it (the rest of the graph after a recorder, a
+    /// node with `start: after-ready`); a no-op without a launcher.
     pub fn ready(&self) -> Result<(), NodeError> {
+        self.said_ready.store(true, Ordering::Relaxed);
         let Some(path) = &self.spec.ready else { return Ok(()) };
         std::fs::write(path, b"").map_err(|err| NodeError::Failed {
             node: self.spec.id.clone(),

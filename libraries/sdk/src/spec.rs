@@ -29,10 +29,13 @@ pub struct NodeSpec {
     /// the launcher.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub report: Option<std::path::PathBuf>,
-    /// Where the node marks that it is subscribed ([`crate::Context::ready`]); set by the
-    /// launcher for nodes it waits for before starting the others (a recorder).
+    /// Where the node marks that it is ready ([`crate::Context::ready`]); set by the launcher.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ready: Option<std::path::PathBuf>,
+    /// When the launcher started the run (Unix nanoseconds), so a node can tell how long after
+    /// the launch something first happened; set by the launcher.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub launched_unix_nanos: Option<u64>,
 }
 
 /// One end of a topic: its name, message type, backend, and (for inputs) the queue policy.

@@ -13,7 +13,10 @@
 //!   (`graspflow_msgs/msg/ExecutionStatus`, optional), `timing`
 //!   (`graspflow_msgs/msg/TrajectoryTiming`, optional: latencies, clamping flags) and `gaze`
 //!   (`graspflow_msgs/msg/GazeStatus`, optional: search times, `not_found`; its first status tells
-//!   that the graph is up).
+//!   that the graph is up), `detection` (`graspflow_msgs/msg/MarkerDetection`, optional: whether the
+//!   frame before the request showed the mark at least 15 px inside the image) and `joint_commands`
+//!   (`sensor_msgs/msg/JointState`, optional: the first command after the request, for "grasp now"
+//!   to motion).
 //!
 //! Placements (`placement`): `random` (uniform in the band the marked positions span, x
 //! 0.225..0.275 m, |y| 0.025..0.275 m, either side), `grid` (the 24 marked positions in turn) or

@@ -8,9 +8,10 @@ use graspflow_robot::{default_urdf, Arm, Pepper};
 use graspflow_schemas::builtin_interfaces::Time;
 use graspflow_schemas::geometry_msgs::Point;
 use graspflow_schemas::graspflow_msgs::{
-    ExecutionStatus, GazeStatus, GraspRequest, GraspResult, SimScene, TrajectoryTiming, EXECUTION_ABORTED,
-    EXECUTION_EXECUTING, EXECUTION_REJECTED, GAZE_NOT_FOUND, GAZE_READY,
+    ExecutionStatus, GazeStatus, GraspRequest, GraspResult, MarkerDetection, SimScene, TrajectoryTiming,
+    EXECUTION_ABORTED, EXECUTION_EXECUTING, EXECUTION_REJECTED, GAZE_NOT_FOUND, GAZE_READY,
 };
+use graspflow_schemas::sensor_msgs::JointState;
 use graspflow_schemas::std_msgs::Header;
 use graspflow_schemas::Message;
 use graspflow_sdk::{
@@ -41,6 +42,8 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         PortInfo { name: "status", msg_type: Some(ExecutionStatus::TYPE_NAME) },
         PortInfo { name: "timing", msg_type: Some(TrajectoryTiming::TYPE_NAME) },
         PortInfo { name: "gaze", msg_type: Some(GazeStatus::TYPE_NAME) },
+        PortInfo { name: "detection", msg_type: Some(MarkerDetection::TYPE_NAME) },
+        PortInfo { name: "joint_commands", msg_type: Some(JointState::TYPE_NAME) },
     ]),
     outputs: Ports::Fixed(&[
         PortInfo { name: "scene", msg_type: Some(SimScene::TYPE_NAME) },
@@ -58,7 +61,12 @@ struct Wiring {
     status: Option<Subscriber<ExecutionStatus>>,
     timing: Option<Subscriber<TrajectoryTiming>>,
     gaze: Option<Subscriber<GazeStatus>>,
+    detection: Option<Subscriber<MarkerDetection>>,
+    joint_commands: Option<Subscriber<JointState>>,
 }
+
+/// A mark this far inside the image is in view (the margin the demonstrations kept).
+const IN_VIEW_MARGIN_PX: f64 = 15.0;
 
 #[derive(Debug)]
 struct Settings {
@@ -78,9 +86,9 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     let setups = setups(ctx, &settings)?;
     let mut wiring = open(ctx)?;
     let mut tally = Tally::default();
-    if !wait_for_graph(ctx, &mut wiring, settings.startup_timeout) {
+    let Some(first_frame_secs) = wait_for_graph(ctx, &mut wiring, settings.startup_timeout) else {
         return Ok(());
-    }
+    };
     let mut tool_point = String::from("naoqi_hand");
     for setup in &setups {
         if ctx.should_stop() {
@@ -97,6 +105,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         table_height_offset_m: settings.table_height_offset_m,
         seed: settings.seed,
         tool_point,
+        launch_to_first_frame_secs: first_frame_secs,
     });
     tracing::info!(
         trials = report.trials,
@@ -109,34 +118,52 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
     ctx.write_report(&serde_json::to_value(&report).unwrap_or_default())
 }
 
-/// Waits until the graph is up: the gaze's first status (it reports once joint states and the
-/// camera chain flow), so no request is lost to a graph still starting; false when stopped or
-/// timed out (logged).
-fn wait_for_graph(ctx: &Context, wiring: &mut Wiring, timeout: Duration) -> bool {
+/// Waits until the graph is up: the gaze's first status (it reports once joint states flow) and,
+/// where wired, the first detection (a frame went through the camera chain), so no request is
+/// lost to a graph still starting. The other nodes said they were ready before this one started
+/// (`start: after-ready`). `None` when stopped or timed out (logged); else when the first frame was
+/// processed, seconds after the launch (NaN without a detection input or a launcher).
+fn wait_for_graph(ctx: &Context, wiring: &mut Wiring, timeout: Duration) -> Option<f64> {
     let Some(gaze) = wiring.gaze.as_mut() else {
         std::thread::sleep(Duration::from_secs(2));
-        return true;
+        return Some(f64::NAN);
     };
     let deadline = Instant::now() + timeout;
+    let (mut gaze_heard, mut first_frame) = (false, wiring.detection.is_none().then_some(f64::NAN));
     while !ctx.should_stop() && Instant::now() < deadline {
-        if receive(gaze, WAIT).is_some() {
-            tracing::info!("the gaze node reports; starting the trials");
-            // The selector and generator subscribe at start, before their models load: a short
-            // grace covers the processes started last.
-            std::thread::sleep(Duration::from_millis(500));
-            return true;
+        gaze_heard |= receive(gaze, WAIT).is_some();
+        if first_frame.is_none()
+            && wiring.detection.as_mut().and_then(|d| receive(d, Duration::ZERO)).is_some()
+        {
+            first_frame = Some(secs_since_launch(ctx));
+        }
+        if let (true, Some(first_frame)) = (gaze_heard, first_frame) {
+            tracing::info!(
+                launch_to_first_frame_secs = first_frame,
+                "the gaze reports and frames flow; starting the trials"
+            );
+            return Some(first_frame);
         }
     }
     if !ctx.should_stop() {
-        tracing::error!("no gaze status within {timeout:?}: is the camera-to-gaze chain running?");
+        tracing::error!(
+            "no gaze status or no detection within {timeout:?}: is the camera-to-gaze chain running?"
+        );
     }
-    false
+    None
+}
+
+fn secs_since_launch(ctx: &Context) -> f64 {
+    let Some(launched) = ctx.spec().launched_unix_nanos else { return f64::NAN };
+    (Time::now().as_nanos().saturating_sub(launched)) as f64 * 1e-9
 }
 
 /// What one trial has heard so far.
 #[derive(Default)]
 struct Heard {
     search_secs: Option<f64>,
+    /// From the request to the first joint command after it.
+    request_to_motion_ms: Option<f64>,
     timing: Option<TrajectoryTiming>,
     /// The executor's word on what it corrected, when it started the motion.
     corrected: bool,
@@ -153,14 +180,16 @@ fn run_trial(
     wiring.scene.publish(&scene(setup, settings.start_noise_rad))?;
     std::thread::sleep(settings.pause);
     drain(wiring);
+    let in_view = mark_in_view(wiring);
     let request = GraspRequest { header: Header::new(Time::now(), "torso"), trial: setup.trial };
     let requested_nanos = request.header.stamp.as_nanos();
     wiring.request.publish(&request)?;
     let deadline = Instant::now() + settings.trial_timeout;
     let mut heard = Heard::default();
-    let base = base_outcome(setup);
+    let base = Outcome { mark_in_view_at_request: in_view, ..base_outcome(setup) };
     while !ctx.should_stop() && Instant::now() < deadline {
         take_timing(wiring, tally, &mut heard);
+        take_first_motion(wiring, requested_nanos, &mut heard);
         if let Some(outcome) = gaze_outcome(wiring, setup.trial, &mut heard, &base) {
             return Ok(outcome);
         }
@@ -172,6 +201,7 @@ fn run_trial(
         if let Some(result) = receive(&mut wiring.result, WAIT).filter(|r| r.trial == setup.trial) {
             tool_point.clone_from(&result.tool_point);
             take_timing(wiring, tally, &mut heard);
+            take_first_motion(wiring, requested_nanos, &mut heard);
             return Ok(judged(&base, &heard, &result));
         }
     }
@@ -206,6 +236,7 @@ fn with_heard(base: &Outcome, heard: &Heard) -> Outcome {
     let timing = heard.timing.as_ref();
     Outcome {
         search_secs: heard.search_secs,
+        request_to_motion_ms: heard.request_to_motion_ms,
         frame_to_trajectory_ms: timing.map(|t| t.frame_to_trajectory_secs * 1e3),
         clamped_values: timing.map_or(0, |t| t.clamped_values),
         projected_points: timing.map_or(0, |t| t.projected_points),
@@ -272,6 +303,30 @@ fn take_timing(wiring: &mut Wiring, tally: &mut Tally, heard: &mut Heard) {
     }
 }
 
+/// Whether the latest frame before the request showed the mark well inside the image (`None`
+/// without a detection input or a detection).
+fn mark_in_view(wiring: &mut Wiring) -> Option<bool> {
+    let detections = wiring.detection.as_mut()?;
+    let mut latest = None;
+    while let Some(detection) = receive(detections, Duration::ZERO) {
+        latest = Some(detection);
+    }
+    let d = latest?;
+    let inside = |at: f64, size: u32| (IN_VIEW_MARGIN_PX..=f64::from(size) - IN_VIEW_MARGIN_PX).contains(&at);
+    Some(d.found && inside(d.cx, d.image_width) && inside(d.cy, d.image_height))
+}
+
+/// The first joint command stamped after the request: the arm starts to move.
+fn take_first_motion(wiring: &mut Wiring, requested_nanos: u64, heard: &mut Heard) {
+    let Some(commands) = wiring.joint_commands.as_mut() else { return };
+    while let Some(command) = receive(commands, Duration::ZERO) {
+        let stamp_nanos = command.header.stamp.as_nanos();
+        if heard.request_to_motion_ms.is_none() && stamp_nanos >= requested_nanos {
+            heard.request_to_motion_ms = Some((stamp_nanos - requested_nanos) as f64 * 1e-6);
+        }
+    }
+}
+
 /// Drops what arrived between trials (a late verdict, an old status), so it counts for none.
 fn drain(wiring: &mut Wiring) {
     while receive(&mut wiring.result, Duration::ZERO).is_some() {}
@@ -280,6 +335,9 @@ fn drain(wiring: &mut Wiring) {
     }
     if let Some(gaze) = wiring.gaze.as_mut() {
         while receive(gaze, Duration::ZERO).is_some() {}
+    }
+    if let Some(commands) = wiring.joint_commands.as_mut() {
+        while receive(commands, Duration::ZERO).is_some() {}
     }
 }
 
@@ -342,6 +400,8 @@ fn open(ctx: &Context) -> Result<Wiring, NodeError> {
         status: ctx.optional_input("status")?,
         timing: ctx.optional_input("timing")?,
         gaze: ctx.optional_input("gaze")?,
+        detection: ctx.optional_input("detection")?,
+        joint_commands: ctx.optional_input("joint_commands")?,
     })
 }
 

@@ -35,6 +35,10 @@ pub struct Outcome {
     pub table_clearance_mm: Option<f64>,
     /// From the request to the gaze's ready view.
     pub search_secs: Option<f64>,
+    /// From the request to the first joint command, and whether the frame before the request
+    /// showed the mark well inside the image.
+    pub request_to_motion_ms: Option<f64>,
+    pub mark_in_view_at_request: Option<bool>,
     pub frame_to_trajectory_ms: Option<f64>,
     /// Generated values outside the trained range, and points with the elbow roll outside its
     /// anti-collision range (as the generator published them).
@@ -68,6 +72,13 @@ pub struct Report {
     pub inference_p99_ms: f64,
     pub search_time_p50_ms: f64,
     pub search_time_p99_ms: f64,
+    /// From "grasp now" to the first joint command: every trial that moved, and those whose
+    /// mark was already in view at the request (how many).
+    pub request_to_motion_p50_ms: f64,
+    pub request_to_motion_p99_ms: f64,
+    pub request_to_motion_in_view_p50_ms: f64,
+    pub request_to_motion_in_view_p99_ms: f64,
+    pub request_to_motion_in_view_samples: usize,
     /// Failed trials by reason (`not_found`, `wrong_arm`, `rejected`, `collision`, `missed`,
     /// `timeout`, `aborted`).
     pub failures_by_reason: BTreeMap<String, usize>,
@@ -86,6 +97,8 @@ pub struct Report {
     pub table_height_offset_m: f64,
     pub seed: u64,
     pub tool_point: String,
+    /// From `graspflow run` to the first frame through the camera chain, seconds.
+    pub launch_to_first_frame_secs: f64,
     /// `trial N at (x, y): reason: words`, one per failed trial.
     pub failures: Vec<String>,
 }
@@ -98,6 +111,8 @@ pub struct Conditions {
     pub table_height_offset_m: f64,
     pub seed: u64,
     pub tool_point: String,
+    /// From `graspflow run` to the first frame through the camera chain, seconds.
+    pub launch_to_first_frame_secs: f64,
 }
 
 #[derive(Debug, Default)]
@@ -131,6 +146,13 @@ impl Tally {
         let chosen: Vec<&Outcome> = self.outcomes.iter().filter(|o| o.arm.is_some()).collect();
         let right_arm = chosen.iter().filter(|o| o.expected_arm.is_none() || o.expected_arm == o.arm).count();
         let search: Vec<f64> = self.outcomes.iter().filter_map(|o| o.search_secs).collect();
+        let to_motion: Vec<f64> = self.outcomes.iter().filter_map(|o| o.request_to_motion_ms).collect();
+        let in_view: Vec<f64> = self
+            .outcomes
+            .iter()
+            .filter(|o| o.mark_in_view_at_request == Some(true))
+            .filter_map(|o| o.request_to_motion_ms)
+            .collect();
         let nearest = self
             .outcomes
             .iter()
@@ -155,6 +177,11 @@ impl Tally {
             inference_p99_ms: percentile(&self.inference_secs, 0.99) * 1e3,
             search_time_p50_ms: percentile(&search, 0.50) * 1e3,
             search_time_p99_ms: percentile(&search, 0.99) * 1e3,
+            request_to_motion_p50_ms: percentile(&to_motion, 0.50),
+            request_to_motion_p99_ms: percentile(&to_motion, 0.99),
+            request_to_motion_in_view_p50_ms: percentile(&in_view, 0.50),
+            request_to_motion_in_view_p99_ms: percentile(&in_view, 0.99),
+            request_to_motion_in_view_samples: in_view.len(),
             failures_by_reason,
             clamped_trajectories: self.outcomes.iter().filter(|o| o.clamped_values > 0).count(),
             projected_trajectories: self.outcomes.iter().filter(|o| o.projected_points > 0).count(),
@@ -166,6 +193,7 @@ impl Tally {
             table_height_offset_m: conditions.table_height_offset_m,
             seed: conditions.seed,
             tool_point: conditions.tool_point,
+            launch_to_first_frame_secs: conditions.launch_to_first_frame_secs,
             failures: self.outcomes.iter().filter(|o| !o.success).map(describe_failure).collect(),
         }
     }

@@ -89,6 +89,7 @@ fn the_report_counts_successes_errors_reasons_and_percentiles() {
         table_height_offset_m: 0.0,
         seed: 3,
         tool_point: "naoqi_hand".into(),
+        launch_to_first_frame_secs: 1.5,
     };
     let report = tally.report(conditions);
     assert_eq!((report.trials, report.successes), (4, 2));
