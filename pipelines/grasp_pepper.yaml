@@ -26,16 +26,22 @@ topics:
 # Every node but the trials driver is restarted when it fails (a crash, a SIGKILL): the others
 # keep running, and a restarted node takes up the graph where it is (`graspflow run` counts the
 # restarts in its summary and report).
+# The robot-side nodes run under SCHED_FIFO (as in grasp_sim.yaml: the executor's control loop
+# first, the joint states next, the camera-to-trajectory chain after), the executor with its memory
+# locked; on a machine that does not allow it the executor's launch fails with the reason (give the
+# launching user CAP_SYS_NICE and CAP_IPC_LOCK, or rtprio and memlock limits), the others warn.
 nodes:
   - id: robot
     program: naoqi_joint_states
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 75, if_denied: warn}
     params: {rate_hz: 50}
     outputs:
       joint_states: {topic: /joint_states}
   - id: camera
     program: camera
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     params: {source: device, device: 0, fps: 30}
     outputs:
       image: {topic: /camera/image}
@@ -43,6 +49,7 @@ nodes:
   - id: detector
     program: marker_detector
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     inputs:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
@@ -50,6 +57,7 @@ nodes:
   - id: gaze
     program: gaze
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     params: {backend: naoqi}
     inputs:
       request: {topic: /grasp_request, external: true}
@@ -62,6 +70,7 @@ nodes:
   - id: selector
     program: arm_selector
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -70,6 +79,7 @@ nodes:
   - id: generator
     program: trajectory_generator
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     params: {duration_secs: 3.0}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
@@ -80,6 +90,7 @@ nodes:
   - id: executor
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 80, lock_memory: true}
     # The table, measured by the user in Pepper's torso frame (x forward, y left, z up, metres;
     # the torso origin is 0.820 m above the floor with the legs straight): the top's height above
     # that origin (the top's height above the floor minus 0.820) and its extent. The executor

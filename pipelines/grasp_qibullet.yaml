@@ -19,6 +19,8 @@ topics:
     backend: iceoryx2
   /estop:
     latched: true
+# No `sched:` here (grasp_sim.yaml and grasp_pepper.yaml have it): Bullet steps the physics in the
+# world's process, which real-time robot nodes would preempt on a small machine.
 nodes:
   # The world: what stands in for the robot and the room; the run ends with it. /world/cube_pose
   # is ground truth for readers of a recording; no robot-side node reads it.

@@ -24,10 +24,18 @@ topics:
 # Every node but the trials driver is restarted when it fails (a crash, a SIGKILL): the others
 # keep running, and a restarted node takes up the graph where it is (`graspflow run` counts the
 # restarts in its summary and report).
+# The robot-side nodes (and the simulated robot, which stands for Pepper's own controllers) run
+# under SCHED_FIFO, so other work on the machine cannot delay a frame, a trajectory or a set-point:
+# the executor's control loop first (80), the robot's joint states next (75), the camera-to-
+# trajectory chain (70). Where the machine does not allow it (no CAP_SYS_NICE, no rtprio limit)
+# each warns and runs without (`if_denied: warn`); benches/README.md, "Under load", measures both.
+# Memory is not locked here (`lock_memory: true`, as grasp_pepper.yaml's executor has): with
+# mlockall every thread's allocator arena is made resident, about 0.7 GB a node process.
 nodes:
   - id: pepper
     program: pepper_sim
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 75, if_denied: warn}
     params: {fps: 30, seed: 0}
     inputs:
       joint_commands: {topic: /joint_commands}
@@ -41,6 +49,7 @@ nodes:
   - id: camera
     program: camera
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     params: {source: sim}
     inputs:
       input: {topic: /sim/image, queue: keep_latest}
@@ -50,6 +59,7 @@ nodes:
   - id: detector
     program: marker_detector
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     inputs:
       image: {topic: /camera/image, queue: keep_latest}
     outputs:
@@ -57,6 +67,7 @@ nodes:
   - id: gaze
     program: gaze
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     inputs:
       request: {topic: /grasp_request}
       detection: {topic: /marker}
@@ -68,6 +79,7 @@ nodes:
   - id: selector
     program: arm_selector
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     inputs:
       detection: {topic: /gaze/ready}
       joint_states: {topic: /joint_states}
@@ -76,6 +88,7 @@ nodes:
   - id: generator
     program: trajectory_generator
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 70, if_denied: warn}
     params: {duration_secs: 2.5}
     inputs:
       choice: {topic: /arm_choice, queue: keep_latest}
@@ -86,6 +99,7 @@ nodes:
   - id: executor
     program: executor
     restart: {policy: on-failure, max_restarts: 3, backoff_secs: 0.2}
+    sched: {policy: fifo, priority: 80, if_denied: warn}
     # The simulated table (what a user would measure on a real one): the executor refuses any
     # plan that brings a link of the arm within table_margin_m of it.
     params:

@@ -368,3 +368,75 @@ fn a_node_that_waits_starts_once_the_others_are_ready() {
     assert!(started.contains("started"), "{started}");
     let _ = wait_exit(&mut child);
 }
+
+/// A counter under `sched`, feeding a sink.
+fn scheduled(s: &Scenario, sched: &str) -> PathBuf {
+    s.write(
+        "sched.yaml",
+        &format!(
+            r#"bus: {{prefix: {}, zenoh: {{multicast_scouting: false, listen: ["{}"]}}}}
+nodes:
+  - id: source
+    program: counter
+    params: {{rate_hz: 50}}
+    outputs: {{count: {{topic: /count}}}}
+    sched: {sched}
+  - id: sink
+    program: sink
+    inputs: {{in: {{topic: /count}}}}
+"#,
+            s.prefix, s.rendezvous
+        ),
+    )
+}
+
+/// The scheduling policy of every thread of `pid` (field 41 of `/proc/PID/task/TID/stat`).
+fn thread_policies(pid: i32) -> Vec<u32> {
+    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).expect("the node's threads");
+    let policy = |stat: String| {
+        let after_name = stat.rsplit(')').next().unwrap_or_default().to_string();
+        after_name.split_whitespace().nth(38).and_then(|f| f.parse().ok()).unwrap_or(u32::MAX)
+    };
+    tasks
+        .flatten()
+        .map(|t| policy(std::fs::read_to_string(t.path().join("stat")).unwrap_or_default()))
+        .collect()
+}
+
+#[test]
+fn a_node_runs_under_its_sched_in_every_thread_and_a_refusal_names_it() {
+    let s = Scenario::new("sched");
+    let pipeline = scheduled(&s, "{policy: fifo, priority: 10}");
+    let (mut child, lines) = s.launch(&pipeline, &["--for", "4"]);
+    let pid = pid_in(&expect_line(&lines, "node=source"));
+    expect_line(&lines, "sink");
+    let policies = thread_policies(pid);
+    assert!(
+        policies.len() > 1 && policies.iter().all(|p| *p == 1),
+        "SCHED_FIFO (1) in every thread: {policies:?}"
+    );
+    let _ = wait_exit(&mut child);
+
+    let refused = scheduled(&s, "{cpus: [4000]}");
+    let output = Command::new(GRASPFLOW)
+        .args([
+            "run",
+            refused.to_str().expect("utf-8"),
+            "--run-dir",
+            s.dir.join("runs").to_str().expect("utf-8"),
+        ])
+        .output()
+        .expect("run");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("node source: sched: cpus [4000]") && stderr.contains("if_denied: warn"),
+        "{stderr}"
+    );
+
+    let warned = scheduled(&s, "{cpus: [4000], if_denied: warn}");
+    let (mut child, lines) = s.launch(&warned, &["--for", "2"]);
+    let warning = expect_line(&lines, "runs without it");
+    assert!(warning.contains("source"), "{warning}");
+    assert!(wait_exit(&mut child).success());
+}

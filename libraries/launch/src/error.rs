@@ -12,6 +12,8 @@ pub enum LaunchError {
     Io { path: String, source: std::io::Error },
     #[error("starting node {id}: {source}")]
     Spawn { id: String, source: std::io::Error },
+    #[error("node {id}: sched: {source}; or set `if_denied: warn` in its sched to run without it")]
+    Sched { id: String, source: graspflow_sdk::SchedError },
     #[error("no node of this pipeline runs on host {0:?}")]
     NoNodes(String),
     #[error("under --host {host} every node must name its host, and {nodes} name none: give them `host:`, or run without --host to start every node on this machine")]

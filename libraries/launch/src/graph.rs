@@ -46,6 +46,7 @@ pub struct GraphNode {
     pub host: Option<String>,
     pub on_exit: OnExit,
     pub start: Start,
+    pub sched: Option<graspflow_sdk::Sched>,
     /// Started before the others, which wait until it says it is subscribed (`Context::ready`)
     /// or the launcher's patience (`READY_PATIENCE`) ran out: the taps a launch adds (a recorder,
     /// a viewer).
@@ -98,6 +99,7 @@ impl GraphNode {
             report: None,
             ready: None,
             launched_unix_nanos: None,
+            sched: self.sched.clone(),
         }
     }
 

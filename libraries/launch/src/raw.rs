@@ -75,6 +75,30 @@ pub struct RawNode {
     /// ready, within `graspflow run --ready-timeout` (60 s).
     #[serde(default)]
     pub start: Start,
+    /// How the OS schedules the node's process: a real-time policy, CPUs, locked memory.
+    pub sched: Option<RawSched>,
+}
+
+/// `sched: {policy: fifo, priority: 50, cpus: [1], lock_memory: true, if_denied: warn}`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawSched {
+    /// `other` (default), `fifo` or `rr`.
+    #[schemars(with = "Option<String>")]
+    pub policy: Option<Spanned<String>>,
+    /// 1..99 under `fifo` and `rr` (higher runs first); none under `other`.
+    #[schemars(with = "Option<i64>")]
+    pub priority: Option<Spanned<i64>>,
+    /// The CPUs the process may run on (default: any).
+    #[schemars(with = "Option<Vec<u32>>")]
+    pub cpus: Option<Spanned<Vec<i64>>>,
+    /// Lock the process's memory in RAM (no page faults to disk on the control path).
+    #[serde(default)]
+    pub lock_memory: bool,
+    /// `fail` (default): a machine that does not allow it fails the launch, naming the node;
+    /// `warn`: a warning, and the node runs without it.
+    #[schemars(with = "Option<String>")]
+    pub if_denied: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]

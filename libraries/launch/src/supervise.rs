@@ -15,6 +15,7 @@ use crate::rendezvous::{node_bus, start_router, Rendezvous};
 use crate::session::{launcher_session_id, session_id, LAUNCHER_ID};
 use crate::trace::TraceCollector;
 use graspflow_schemas::graspflow_msgs::TraceEvents;
+use graspflow_sdk::IfDenied;
 use graspflow_sdk::NodeSpec;
 use graspflow_transport::AccessDenials;
 use nix::sys::signal::Signal;
@@ -337,6 +338,7 @@ fn prepare<'g>(
     if nodes.is_empty() {
         return Err(LaunchError::NoNodes(options.host.clone().unwrap_or_default()));
     }
+    nodes.iter().try_for_each(|node| probe_sched(node))?;
     nodes
         .into_iter()
         .map(|node| {
@@ -541,6 +543,20 @@ fn still_running(s: &mut Supervised) -> bool {
             false
         }
         None => true,
+    }
+}
+
+/// Whether this machine allows the node's `sched:` (tried on a thread of the launcher's, whose
+/// limits the node inherits): an error naming the node, or a warning under `if_denied: warn`.
+fn probe_sched(node: &GraphNode) -> Result<(), LaunchError> {
+    let Some(sched) = &node.sched else { return Ok(()) };
+    match (sched.probe(), sched.if_denied) {
+        (Ok(()), _) => Ok(()),
+        (Err(err), IfDenied::Warn) => {
+            tracing::warn!(node = %node.id, "sched: {err}; the node runs without it (if_denied: warn)");
+            Ok(())
+        }
+        (Err(source), IfDenied::Fail) => Err(LaunchError::Sched { id: node.id.clone(), source }),
     }
 }
 

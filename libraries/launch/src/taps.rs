@@ -111,6 +111,7 @@ fn add_tap(graph: &mut Graph, tap: Tap, catalog: &[ProgramInfo]) -> Result<(), B
         host: tap.host.map(String::from),
         on_exit: OnExit::Continue,
         start: Start::Now,
+        sched: None,
         starts_first: true,
     };
     for name in tap.topics {

@@ -2,8 +2,8 @@
 
 use crate::diagnostic::Diagnostic;
 use crate::graph::{Executable, Graph, GraphNode, GraphTopic, Restart};
-use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue};
-use graspflow_sdk::{PortSpec, Ports, ProgramInfo};
+use crate::raw::{RawNode, RawPipeline, RawPort, RawQueue, RawSched};
+use graspflow_sdk::{IfDenied, PortSpec, Ports, ProgramInfo, Sched, SchedPolicy};
 use graspflow_transport::{default_max_payload_bytes, default_max_queued_bytes, Backend, QueuePolicy};
 use serde_saphyr::{Location, Spanned};
 use std::collections::{BTreeMap, HashSet};
@@ -135,8 +135,13 @@ impl Checker<'_> {
         let inputs = self.ports(node, &node.inputs, program.map(|p| p.inputs), "input", raw);
         let outputs = self.ports(node, &node.outputs, program.map(|p| p.outputs), "output", raw);
         let restart = self.restart(node);
+        let sched = node.sched.as_ref().map(|raw| self.sched(node, raw));
         let params = node.params.iter().map(|(k, v)| (k.clone(), v.value.clone())).collect();
         let (inputs, outputs, restart) = (inputs?, outputs?, restart?);
+        let sched = match sched {
+            Some(parsed) => Some(parsed?),
+            None => None,
+        };
         Some(GraphNode {
             id: node.id.value.clone(),
             executable,
@@ -147,6 +152,7 @@ impl Checker<'_> {
             host: node.host.clone(),
             on_exit: node.on_exit,
             start: node.start,
+            sched,
             starts_first: false,
         })
     }
@@ -331,6 +337,71 @@ impl Checker<'_> {
         }
         let max_restarts = raw.max_restarts.unwrap_or(DEFAULT_MAX_RESTARTS);
         Some(Restart { policy: raw.policy, max_restarts, backoff: Duration::from_secs_f64(backoff_secs) })
+    }
+
+    /// `sched:`: a known policy with a priority in its range, CPU numbers, a known `if_denied`.
+    fn sched(&mut self, node: &RawNode, raw: &RawSched) -> Option<Sched> {
+        let id = &node.id.value;
+        let policy = match raw.policy.as_ref().map(|p| (p.value.as_str(), p.referenced)) {
+            None | Some(("other", _)) => SchedPolicy::Other,
+            Some(("fifo", _)) => SchedPolicy::Fifo,
+            Some(("rr", _)) => SchedPolicy::Rr,
+            Some((other, at)) => {
+                self.error(&at, format!("node {id}: sched policy {other:?} is not one of other, fifo, rr"));
+                return None;
+            }
+        };
+        let policy_at = raw.policy.as_ref().map_or(node.id.referenced, |p| p.referenced);
+        let priority = self.sched_priority(id, (policy, policy_at), raw.priority.as_ref())?;
+        let cpus = raw.cpus.as_ref().map_or(Some(Vec::new()), |cpus| self.sched_cpus(id, cpus))?;
+        let if_denied = match raw.if_denied.as_ref().map(|p| (p.value.as_str(), p.referenced)) {
+            None | Some(("fail", _)) => IfDenied::Fail,
+            Some(("warn", _)) => IfDenied::Warn,
+            Some((other, at)) => {
+                self.error(&at, format!("node {id}: sched if_denied {other:?} is not fail or warn"));
+                return None;
+            }
+        };
+        Some(Sched { policy, priority, cpus, lock_memory: raw.lock_memory, if_denied })
+    }
+
+    fn sched_priority(
+        &mut self,
+        id: &str,
+        (policy, policy_at): (SchedPolicy, Location),
+        raw: Option<&Spanned<i64>>,
+    ) -> Option<i32> {
+        let realtime = policy != SchedPolicy::Other;
+        match (raw, realtime) {
+            (None, false) => Some(0),
+            (Some(p), true) if (1..=99).contains(&p.value) => i32::try_from(p.value).ok(),
+            (Some(p), true) => {
+                self.error(&p.referenced, format!("node {id}: sched priority {} is outside 1..99", p.value));
+                None
+            }
+            (None, true) => {
+                let name = if policy == SchedPolicy::Fifo { "fifo" } else { "rr" };
+                self.error(&policy_at, format!("node {id}: sched policy {name} needs a priority (1..99)"));
+                None
+            }
+            (Some(p), false) => {
+                self.error(&p.referenced, format!("node {id}: sched priority needs policy fifo or rr"));
+                None
+            }
+        }
+    }
+
+    fn sched_cpus(&mut self, id: &str, cpus: &Spanned<Vec<i64>>) -> Option<Vec<usize>> {
+        let valid: Option<Vec<usize>> = cpus.value.iter().map(|cpu| usize::try_from(*cpu).ok()).collect();
+        match valid {
+            Some(valid) if !valid.is_empty() => Some(valid),
+            _ => {
+                let message =
+                    format!("node {id}: sched cpus {:?} must list CPU numbers (0 and up)", cpus.value);
+                self.error(&cpus.referenced, message);
+                None
+            }
+        }
     }
 
     /// Wires outputs to inputs: one publisher per topic, matching types, no dangling inputs.

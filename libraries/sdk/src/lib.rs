@@ -15,6 +15,7 @@ mod context;
 mod error;
 pub mod logging;
 mod program;
+mod sched;
 mod spec;
 
 pub use context::Context;
@@ -22,6 +23,7 @@ pub use error::NodeError;
 /// One wait over several inputs: a node with more than one wakes on whichever comes first.
 pub use graspflow_transport::InputWait;
 pub use program::{ParamInfo, ParamKind, PortInfo, Ports, ProgramInfo, Trigger};
+pub use sched::{IfDenied, Sched, SchedError, SchedPolicy};
 pub use spec::{NodeSpec, PortSpec, SpecError};
 
 use std::path::PathBuf;
@@ -116,11 +118,28 @@ where
 fn start(args: &[String]) -> Result<Context, NodeError> {
     let spec = NodeSpec::load(&spec_path(args)?)?;
     logging::init(if spec.launched { None } else { Some(&spec.id) });
+    apply_sched(&spec)?;
     let stop = stop_on_signals()?;
     if spec.launched {
         stop_with_parent(Arc::clone(&stop));
     }
     Ok(Context::new(spec, stop))
+}
+
+/// The spec's scheduling, before any thread of the node starts (they inherit it); a refusal
+/// fails the node, or is a warning under `if_denied: warn`.
+fn apply_sched(spec: &NodeSpec) -> Result<(), NodeError> {
+    let Some(sched) = &spec.sched else { return Ok(()) };
+    match (sched.apply(), sched.if_denied) {
+        (Ok(()), _) => Ok(()),
+        (Err(err), IfDenied::Warn) => {
+            tracing::warn!("sched: {err}; running without it (if_denied: warn)");
+            Ok(())
+        }
+        (Err(err), IfDenied::Fail) => {
+            Err(NodeError::Failed { node: spec.id.clone(), message: format!("sched: {err}") })
+        }
+    }
 }
 
 /// A launched node stops when its launcher is gone (even after SIGKILL), so no orphan stays.

@@ -36,6 +36,9 @@ pub struct NodeSpec {
     /// the launch something first happened; set by the launcher.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub launched_unix_nanos: Option<u64>,
+    /// How the OS schedules the process (`sched:` in the pipeline file), applied as it starts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sched: Option<crate::sched::Sched>,
 }
 
 /// One end of a topic: its name, message type, backend, and (for inputs) the queue policy.
