@@ -19,9 +19,11 @@ use graspflow_trajectory_generator::Generator;
 use graspflow_trials::{percentile, plan_trials, PlacementMode};
 use graspflow_vision::{to_message, ImageView, MarkerDetector, RustDetector};
 mod common;
+#[path = "common/grasp_run.rs"]
+mod grasp_run;
 
 use common::arg;
-use std::process::Command;
+use grasp_run::run_report;
 use std::time::Instant;
 
 /// Frames of random placements seen from head views that show the mark, with their head state.
@@ -81,18 +83,7 @@ fn pipeline(trials: usize, links: &str) -> Result<serde_json::Value> {
     std::fs::create_dir_all(dir)?;
     let file = format!("{dir}/grasp_sim_{links}.yaml");
     std::fs::write(&file, variant)?;
-    let output = Command::new(env!("CARGO_BIN_EXE_graspflow"))
-        .args(["run", &file, "--json", "--set"])
-        .arg(format!("trials.count={trials}"))
-        .args(["--run-dir", "target/bench-runs"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .context("graspflow run")?;
-    if !output.status.success() {
-        bail!("graspflow run failed: {}", String::from_utf8_lossy(&output.stderr));
-    }
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    Ok(serde_json::from_str(stdout.lines().last().unwrap_or_default())?)
+    run_report(&file, trials)
 }
 
 fn main() -> Result<()> {

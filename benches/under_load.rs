@@ -5,11 +5,14 @@
 //!
 //! `cargo bench --bench under_load [-- --trials N --loops N]`
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use std::process::{Child, Command};
 
 mod common;
+#[path = "common/grasp_run.rs"]
+mod grasp_run;
 use common::arg;
+use grasp_run::run_report;
 
 /// Spinning processes, ended when dropped.
 struct BusyLoops(Vec<Child>);
@@ -49,19 +52,7 @@ fn pipeline_file(with_sched: bool) -> Result<String> {
 
 /// One run of `trials` grasps; its report.
 fn run(trials: usize, with_sched: bool) -> Result<serde_json::Value> {
-    let file = pipeline_file(with_sched)?;
-    let output = Command::new(env!("CARGO_BIN_EXE_graspflow"))
-        .args(["run", &file, "--json", "--set"])
-        .arg(format!("trials.count={trials}"))
-        .args(["--run-dir", "target/bench-runs"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .context("graspflow run")?;
-    if !output.status.success() {
-        bail!("graspflow run failed: {}", String::from_utf8_lossy(&output.stderr));
-    }
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    Ok(serde_json::from_str(stdout.lines().last().unwrap_or_default())?)
+    run_report(&pipeline_file(with_sched)?, trials)
 }
 
 fn row(name: &str, report: &serde_json::Value) {

@@ -1,5 +1,5 @@
 # The paper's online graph (Fig. 4) against the simulated Pepper: camera -> red-marker detection
-# -> gaze (the head finds the mark and centres it) -> arm selection (SVM) -> trajectory generation
+# -> gaze (the head finds the mark and holds it in view) -> arm selection (SVM) -> trajectory generation
 # (GRU) -> safe execution and grasp, with the `trials` node setting the simulated world up
 # (`/sim/scene`, read by the simulator alone), asking for a grasp (`/grasp_request`: "grasp now")
 # and ending the run with a report. Frames travel over iceoryx2 shared memory, everything else

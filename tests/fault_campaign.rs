@@ -1,7 +1,8 @@
 //! A graph that survives its nodes: the main job (`pipelines/grasp_sim.yaml`, whose nodes restart
 //! on failure) with each of camera, detector, selector, generator and executor SIGKILLed once, in
-//! the middle of a trial, while the trial needs it: the camera and detector as the head searches
-//! for the mark, the selector and generator as it centres it, the executor as it moves the arm. The
+//! the middle of a trial, while the trial needs it: the camera and detector as the head starts to
+//! look for the mark, the selector and generator as it turns to it or holds on it, the executor as
+//! it moves the arm. The
 //! run finishes; each victim is started again (the time from the kill to its new start is
 //! printed, not judged); the trials that fail say why; the report counts one restart per victim;
 //! no process and no shared-memory service is left.
@@ -19,7 +20,7 @@ const VICTIMS: [&str; 5] = ["camera", "detector", "selector", "generator", "exec
 /// When each victim dies: the log line of its trial's phase that needs it (file, text).
 fn moment(victim: &str) -> (&'static str, &'static str) {
     match victim {
-        "camera" | "detector" => ("gaze.log", "state=searching"),
+        "camera" | "detector" => ("gaze.log", "grasp requested"),
         "selector" | "generator" => ("gaze.log", "state=servoing"),
         _ => ("executor.log", "state=executing"),
     }

@@ -44,6 +44,10 @@ pub struct GazeConfig {
     pub speed_fraction: f64,
     /// Share of the pixel error corrected per servo step.
     pub servo_gain: f64,
+    /// Half the width and height of the box around the target a turn brings the mark into,
+    /// pixels (35 px inside the margin): the shortest turn that puts the mark well inside the
+    /// image, so the head comes to rest sooner; (0, 0) centres it.
+    pub hold_box_px: (f64, f64),
     /// Focal lengths of the camera, pixels (the facts file's defaults).
     pub focal_px: (f64, f64),
     /// A ready view shows the mark at least this far inside the image (the demonstrations kept
@@ -67,6 +71,7 @@ impl Default for GazeConfig {
             pitch_range_rad: (-0.3, 0.5),
             speed_fraction: 0.6,
             servo_gain: 0.9,
+            hold_box_px: (110.0, 75.0),
             focal_px: (278.236, 279.380),
             edge_margin_px: 15.0,
         }
@@ -262,10 +267,16 @@ impl Gaze {
     fn centring(&self, seen_from: HeadAngles, detection: &MarkerDetection) -> HeadAngles {
         let (tx, ty) = self.config.target_px;
         let (fx, fy) = self.config.focal_px;
+        let (bx, by) = self.config.hold_box_px;
         let gain = self.config.servo_gain;
+        // The turn that brings the mark to the nearest point of the box around the target.
+        let turn = |at: f64, target: f64, half: f64, focal: f64| {
+            let to = at.clamp(target - half, target + half);
+            ((at - target) / focal).atan() - ((to - target) / focal).atan()
+        };
         let wanted = (
-            seen_from.0 - gain * ((detection.cx - tx) / fx).atan(),
-            seen_from.1 + gain * ((detection.cy - ty) / fy).atan(),
+            seen_from.0 - gain * turn(detection.cx, tx, bx, fx),
+            seen_from.1 + gain * turn(detection.cy, ty, by, fy),
         );
         self.limits.clamp(wanted, self.config.yaw_range_rad, self.config.pitch_range_rad)
     }

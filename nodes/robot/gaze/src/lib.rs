@@ -4,8 +4,9 @@
 //! searches: the scan views of a raster over the workspace, middle row first, leaving out the views
 //! the head's own view already covers and sweeping to the far end of the row first; every frame
 //! counts, those taken while the head turns too (placed by the head angles at their stamp, carried
-//! forward from the joint state before at the head's velocity). A sighting turns the head to bring
-//! the mark to the target (the image centre), re-aimed by later sightings on the way; the ready view
+//! forward from the joint state before at the head's velocity). A sighting turns the head by the
+//! least that brings the mark into a box around the target (the image centre, 110 x 75 px either
+//! way: 35 px inside the margin), re-aimed by later sightings on the way; the ready view
 //! is a frame taken with the head at rest (the readings of the last `settle_secs` close together and
 //! turning slower than `settle_speed_rad_per_s`, by the measured velocities where the joint states
 //! carry them) that shows the mark inside the margin. Only then does it publish that frame's
@@ -38,6 +39,7 @@
 //! `settle_speed_rad_per_s` (0.05, the arm selector's bound), `yaw_min_rad`/`yaw_max_rad`
 //! (-0.6, 0.6) and `pitch_min_rad`/`pitch_max_rad` (-0.3, 0.5), checked against Pepper's head limits
 //! when the pipeline is validated, `speed_fraction` (0.6, in (0, 1]), `servo_gain` (0.9),
+//! `hold_half_width_px`/`hold_half_height_px` (110, 75; 0 and 0 centre the mark),
 //! `command_rate_hz` (50), `backend` (`topic`: set-points on `head_commands`; `naoqi`: also
 //! `ALMotion.setAngles` with `speed_fraction` through the NAOqi sidecar), `naoqi_sidecar`
 //! (`/tmp/graspflow-naoqi/sidecar.sock`), `urdf` (the committed Pepper).

@@ -76,6 +76,16 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
             ParamKind::Range(0.05, 1.0),
             "share of the error corrected per step (0.9)",
         ),
+        ParamInfo::new(
+            "hold_half_width_px",
+            ParamKind::Number,
+            "a turn brings the mark this near the target, column (110)",
+        ),
+        ParamInfo::new(
+            "hold_half_height_px",
+            ParamKind::Number,
+            "a turn brings the mark this near the target, row (75)",
+        ),
         ParamInfo::new("command_rate_hz", ParamKind::PositiveNumber, "head set-points per second (50)"),
         ParamInfo::new("backend", ParamKind::String, "topic | naoqi (topic)"),
         ParamInfo::new(
@@ -129,7 +139,7 @@ pub fn run(ctx: &Context) -> Result<(), NodeError> {
         }
         take_states(&mut gaze, &mut wiring, &mut flowing);
         while let Some(request) = receive(&mut wiring.request, Duration::ZERO) {
-            tracing::info!(trial = request.trial, "grasp requested: searching for the mark");
+            tracing::info!(trial = request.trial, "grasp requested: looking for the mark");
             outputs.extend(gaze.on_request(request.trial, now_secs()));
         }
         if Instant::now() >= next_tick {
@@ -270,6 +280,10 @@ fn config(ctx: &Context) -> Result<GazeConfig, NodeError> {
         ),
         speed_fraction: ctx.param_or("speed_fraction", d.speed_fraction)?,
         servo_gain: ctx.param_or("servo_gain", d.servo_gain)?,
+        hold_box_px: (
+            ctx.param_or("hold_half_width_px", d.hold_box_px.0)?,
+            ctx.param_or("hold_half_height_px", d.hold_box_px.1)?,
+        ),
         ..d
     };
     if config.yaw_range_rad.0 > config.yaw_range_rad.1 || config.pitch_range_rad.0 > config.pitch_range_rad.1

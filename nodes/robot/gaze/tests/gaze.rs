@@ -126,8 +126,9 @@ fn a_mark_at_the_edge_of_the_image_is_turned_to_and_ready_only_with_the_head_at_
     let run = simulate(Some((0.53, 0.2)), 6.0, f64::INFINITY);
     assert_eq!(final_state(&run), GAZE_READY, "{:?}", run.statuses);
     let (ready, head, turned) = run.ready.first().cloned().expect("one ready view");
-    assert!((ready.cx - 160.0).hypot(ready.cy - 120.0) <= 30.0, "{ready:?}");
-    assert!((head.0 - 0.53).abs() < 0.1, "{head:?}");
+    // Turned by the least that brings it into the box 110 px either side of the centre.
+    assert!((40.0..=70.0).contains(&ready.cx) && (ready.cy - 120.0).abs() < 10.0, "{ready:?}");
+    assert!(head.0 > 0.1 && head.0 < 0.53, "{head:?}");
     assert!(turned <= 0.006, "the head turned {turned} rad over the 60 ms before the ready frame");
     assert_eq!(run.ready.len(), 1, "one ready view per request");
 }
