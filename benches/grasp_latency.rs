@@ -3,7 +3,7 @@
 //!
 //! `cargo bench --bench grasp_latency [-- --trials N --frames N]`
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use graspflow_arm_selector::{Selector, SelectorConfig};
 use graspflow_learn::store::{default_model_dir, svm_path};
 use graspflow_learn::svm::ArmSelector;
