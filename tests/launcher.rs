@@ -409,8 +409,13 @@ fn a_node_runs_under_its_sched_in_every_thread_and_a_refusal_names_it() {
     let pipeline = scheduled(&s, "{policy: fifo, priority: 10}");
     let (mut child, lines) = s.launch(&pipeline, &["--for", "4"]);
     let pid = pid_in(&expect_line(&lines, "node=source"));
-    expect_line(&lines, "sink");
-    let policies = thread_policies(pid);
+    // The policy is set before the node starts its first thread: wait for a second one.
+    let until = Instant::now() + DEADLINE;
+    let mut policies = thread_policies(pid);
+    while policies.len() < 2 && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(20));
+        policies = thread_policies(pid);
+    }
     assert!(
         policies.len() > 1 && policies.iter().all(|p| *p == 1),
         "SCHED_FIFO (1) in every thread: {policies:?}"

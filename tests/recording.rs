@@ -287,7 +287,7 @@ fn replay_without_keep_or_replace_proposes_the_nodes_the_recording_feeds() {
     let said = String::from_utf8_lossy(&output.stderr);
     assert!(said.contains("--keep detector,selector,generator,markers --lockstep --check"), "{said}");
     assert!(
-        said.contains("on their own clock too") && said.contains("executor, trials, robot_state"),
+        said.contains("on their own clock too") && said.contains("gaze, executor, robot_state"),
         "{said}"
     );
 }

@@ -116,7 +116,7 @@ fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
         &pipeline,
         &dir,
         "workstation",
-        &["--certs", certs_dir, "--connect", &endpoint, "--set", "trials.count=8", "--json"],
+        &["--certs", certs_dir, "--connect", &endpoint, "--set", "trials.count=10", "--json"],
     );
     let runs = dir.join("runs");
     wait_for_log(&runs, "trials.log", "success");
@@ -165,8 +165,17 @@ fn mutual_tls_carries_the_grasps_and_denies_what_the_graph_does_not_grant() {
     let stdout = String::from_utf8_lossy(&workstation.stdout);
     let report: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
         .expect("the last line is the JSON report");
-    // The trials in flight while the grasp request came and while the e-stop held may fail.
-    assert!(report["successes"].as_u64().is_some_and(|n| n >= 5), "at most three of 8 may fail: {report}");
+    // Each trial that comes while the e-stop holds is refused at once, so how many are depends on
+    // how long the test's clients take to publish; besides those, only the trial the injected
+    // grasp request crossed may fail, and the grasps before and after the e-stop succeed.
+    let failures = report["failures"].as_array().expect("failures");
+    let other =
+        failures.iter().filter(|f| !f.as_str().unwrap_or_default().contains("emergency stop")).count();
+    assert!(other <= 1, "failures not caused by the e-stop: {report}");
+    assert!(
+        report["successes"].as_u64().is_some_and(|n| n >= 4),
+        "grasps before and after the e-stop: {report}"
+    );
     let gaze = run_log(&runs, "gaze.log").expect("gaze.log");
     assert!(gaze.contains("trial=987654"), "the workstation's grasp request did not arrive: {gaze}");
     assert!(!gaze.contains("trial=111111"), "the operator's grasp request arrived: {gaze}");
