@@ -69,6 +69,10 @@ impl ReadyGate {
         Gate::Waiting
     }
 
+    pub fn is_open(&self) -> bool {
+        self.opened
+    }
+
     /// The node that said it was ready last, and when.
     pub fn slowest(&self) -> Option<&(String, Duration)> {
         self.ready_after.iter().max_by_key(|(_, after)| *after)

@@ -435,6 +435,9 @@ fn start_held(
     options: &RunOptions,
     width: usize,
 ) -> Result<Option<StopReason>, LaunchError> {
+    if gate.is_open() {
+        return Ok(None);
+    }
     let marks: Vec<PathBuf> = nodes.iter().map(|s| ready_path(&options.run_dir, &s.node.id)).collect();
     let waited: Vec<Waited> = nodes
         .iter()

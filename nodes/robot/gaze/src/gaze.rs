@@ -156,7 +156,7 @@ impl Gaze {
     }
 
     /// A grasp is asked for: a mark in view is taken where it is, else the search starts from the
-    /// scan view nearest the head.
+    /// head's view ([`scan_from`]).
     pub fn on_request(&mut self, trial: u32, now_secs: f64) -> Vec<GazeOutput> {
         self.trial = trial;
         self.started_secs = now_secs;
@@ -235,8 +235,9 @@ impl Gaze {
         vec![self.status(GAZE_SEARCHING, stamp_secs, None, "the mark was lost")]
     }
 
-    /// One frame with the mark while turning to it: ready when the head is at rest, the mark near
-    /// the target and well inside the image, and seen in enough frames; else a servo step.
+    /// One frame with the mark while turning to it: ready when the head is at rest, the mark well
+    /// inside the image (and within `tolerance_px`, if set), and seen in enough frames; else a
+    /// servo step.
     fn centre(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
         self.phase = Phase::Centring { lost: 0 };
         let Some(seen_from) = self.track.at(stamp_secs) else { return Vec::new() };
