@@ -97,7 +97,7 @@ enum Phase {
         misses: usize,
     },
     /// The mark was seen: the head turns to it (or holds), `lost` frames without it since.
-    Centring {
+    OnMark {
         lost: usize,
     },
 }
@@ -165,7 +165,7 @@ impl Gaze {
         });
         self.scan = scan_from(&self.rows, here.unwrap_or(self.target));
         if self.sightings > 0 {
-            self.phase = Phase::Centring { lost: 0 };
+            self.phase = Phase::OnMark { lost: 0 };
             return vec![self.status(GAZE_SERVOING, now_secs, None, "the mark is in view")];
         }
         if let Some(here) = here.filter(|_| self.setpoint.is_some()) {
@@ -193,8 +193,8 @@ impl Gaze {
             Phase::Idle => Vec::new(),
             Phase::Searching { view, misses } if !found => self.search(view, misses, stamp_secs),
             Phase::Searching { .. } => self.sighted(stamp_secs, detection),
-            Phase::Centring { lost } if !found => self.lost(lost, stamp_secs),
-            Phase::Centring { .. } => self.centre(stamp_secs, detection),
+            Phase::OnMark { lost } if !found => self.lost(lost, stamp_secs),
+            Phase::OnMark { .. } => self.follow(stamp_secs, detection),
         }
     }
 
@@ -218,15 +218,15 @@ impl Gaze {
 
     /// The mark is seen while searching: the head turns to it.
     fn sighted(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
-        self.phase = Phase::Centring { lost: 0 };
+        self.phase = Phase::OnMark { lost: 0 };
         let mut outputs = vec![self.status(GAZE_SERVOING, stamp_secs, Some(detection), "")];
-        outputs.extend(self.centre(stamp_secs, detection));
+        outputs.extend(self.follow(stamp_secs, detection));
         outputs
     }
 
     fn lost(&mut self, lost: usize, stamp_secs: f64) -> Vec<GazeOutput> {
         if lost + 1 < self.config.lost_frames {
-            self.phase = Phase::Centring { lost: lost + 1 };
+            self.phase = Phase::OnMark { lost: lost + 1 };
             return Vec::new();
         }
         let here = self.track.latest().unwrap_or(self.target);
@@ -238,10 +238,10 @@ impl Gaze {
     /// One frame with the mark while turning to it: ready when the head is at rest, the mark well
     /// inside the image (and within `tolerance_px`, if set), and seen in enough frames; else a
     /// servo step.
-    fn centre(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
-        self.phase = Phase::Centring { lost: 0 };
+    fn follow(&mut self, stamp_secs: f64, detection: &MarkerDetection) -> Vec<GazeOutput> {
+        self.phase = Phase::OnMark { lost: 0 };
         let Some(seen_from) = self.track.at(stamp_secs) else { return Vec::new() };
-        let wanted = self.centring(seen_from, detection);
+        let wanted = self.turn_to(seen_from, detection);
         if !self.at_rest(stamp_secs) {
             if far_by(wanted, self.target) > REAIM_RAD {
                 self.aim(wanted);
@@ -265,14 +265,14 @@ impl Gaze {
     }
 
     /// The head angles that bring the mark seen from `seen_from` to the target, in the ranges.
-    fn centring(&self, seen_from: HeadAngles, detection: &MarkerDetection) -> HeadAngles {
+    fn turn_to(&self, seen_from: HeadAngles, detection: &MarkerDetection) -> HeadAngles {
         let (tx, ty) = self.config.target_px;
         let (fx, fy) = self.config.focal_px;
         let (bx, by) = self.config.hold_box_px;
         let gain = self.config.servo_gain;
         // The turn that brings the mark to the nearest point of the box around the target.
         let turn = |at: f64, target: f64, half: f64, focal: f64| {
-            let to = at.clamp(target - half, target + half);
+            let to = at.clamp(target - half.abs(), target + half.abs());
             ((at - target) / focal).atan() - ((to - target) / focal).atan()
         };
         let wanted = (

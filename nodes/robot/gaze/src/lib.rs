@@ -39,7 +39,7 @@
 //! `settle_speed_rad_per_s` (0.05, the arm selector's bound), `yaw_min_rad`/`yaw_max_rad`
 //! (-0.6, 0.6) and `pitch_min_rad`/`pitch_max_rad` (-0.3, 0.5), checked against Pepper's head limits
 //! when the pipeline is validated, `speed_fraction` (0.6, in (0, 1]), `servo_gain` (0.9),
-//! `hold_half_width_px`/`hold_half_height_px` (110, 75; 0 and 0 centre the mark),
+//! `hold_half_width_px`/`hold_half_height_px` (110, 75, within 0..160 and 0..120; 0 and 0 centre the mark),
 //! `command_rate_hz` (50), `backend` (`topic`: set-points on `head_commands`; `naoqi`: also
 //! `ALMotion.setAngles` with `speed_fraction` through the NAOqi sidecar), `naoqi_sidecar`
 //! (`/tmp/graspflow-naoqi/sidecar.sock`), `urdf` (the committed Pepper).

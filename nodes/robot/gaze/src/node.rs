@@ -21,7 +21,7 @@ const PITCH_LIMITS: ParamKind = ParamKind::Range(-0.706858, 0.637045);
 
 pub const PROGRAM: ProgramInfo = ProgramInfo {
     name: "gaze",
-    summary: "find the mark with the head, centre it by visual servoing, publish the ready view",
+    summary: "find the mark with the head, turn to it, publish the view taken with the head at rest",
     params: &[
         ParamInfo::new(
             "target_cx_px",
@@ -78,12 +78,12 @@ pub const PROGRAM: ProgramInfo = ProgramInfo {
         ),
         ParamInfo::new(
             "hold_half_width_px",
-            ParamKind::Number,
+            ParamKind::Range(0.0, 160.0),
             "a turn brings the mark this near the target, column (110)",
         ),
         ParamInfo::new(
             "hold_half_height_px",
-            ParamKind::Number,
+            ParamKind::Range(0.0, 120.0),
             "a turn brings the mark this near the target, row (75)",
         ),
         ParamInfo::new("command_rate_hz", ParamKind::PositiveNumber, "head set-points per second (50)"),
